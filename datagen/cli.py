@@ -1,0 +1,114 @@
+"""The `datagen` command: parse, call, print. No logic lives here.
+
+Every user error raises `DatagenError`; `main` prints it as one line and exits 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from datagen.errors import ConfigError, DatagenError
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports a bad flag as one line and exit code 2 (no usage dump)."""
+
+    def error(self, message: str):
+        raise ConfigError(f"{self.prog}: {message} (see `{self.prog} --help`)")
+
+
+def _nonneg_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {v}")
+    return v
+
+
+def _pos_int(text: str) -> int:
+    v = _nonneg_int(text)
+    if v == 0:
+        raise argparse.ArgumentTypeError("must be >= 1")
+    return v
+
+
+# -- datagen scenes ---------------------------------------------------------------------
+def _add_scenes(sub) -> None:
+    p = sub.add_parser("scenes", help="generate (or load) a scene and write its MJCF, a map and views",
+                       description="Write scene.xml, scene.json, a top-down map.png (rooms, doors, furniture, "
+                                   "navigable area) and egocentric view_<k>.png images of one apartment.")
+    p.add_argument("--seed", type=_nonneg_int, default=0, help="scene seed (default 0)")
+    p.add_argument("--out", type=Path, required=True, help="output directory")
+    p.add_argument("--views", type=_nonneg_int, default=4, help="number of rendered views, one per room (default 4)")
+    p.add_argument("--width", type=_pos_int, default=640)
+    p.add_argument("--height", type=_pos_int, default=480)
+    p.add_argument("--radius", type=float, default=0.3, help="robot radius for the navigable area (m)")
+    p.add_argument("--scene", type=Path, help="a user MJCF file instead of a generated scene (needs --annotation)")
+    p.add_argument("--annotation", type=Path, help="JSON annotation of --scene (rooms, objects)")
+    p.set_defaults(run=_run_scenes)
+
+
+def _run_scenes(args) -> int:
+    from datagen.world import annotation, preview, scenegen
+    from datagen.world.sim import check_resolution
+
+    check_resolution(args.width, args.height)
+    if args.scene is not None or args.annotation is not None:
+        if args.scene is None or args.annotation is None:
+            raise ConfigError("--scene and --annotation go together: a user MJCF needs its JSON annotation")
+        spec = annotation.load(args.scene, args.annotation)
+    else:
+        spec = scenegen.generate(args.seed, max_radius=max(args.radius, 0.3))
+    _writable_dir(args.out)
+    paths = preview.write_preview(spec, args.out, radius=args.radius, views=args.views, width=args.width,
+                                  height=args.height)
+    cats = sorted({o.category for o in spec.objects} - {"door"})
+    print(f"scene {spec.seed if spec.seed is not None else spec.source}: {len(spec.rooms)} rooms "
+          f"({', '.join(r.type for r in spec.rooms)}), {len(spec.doors)} doors, {len(spec.objects)} objects")
+    print(f"  categories: {', '.join(cats)}")
+    for path in paths:
+        print(f"  wrote {path}")
+    return 0
+
+
+def _writable_dir(path: Path) -> None:
+    import os
+
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ConfigError(f"cannot create output directory {path}: {e.strerror}; choose another --out") from None
+    if not os.access(path, os.W_OK):
+        raise ConfigError(f"output directory {path} is not writable; choose another --out")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="datagen", description="Dataset factory for video vision-language-action navigation "
+                                                 "models (Uni-NaVid style) on MuJoCo.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    _add_scenes(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        if not getattr(args, "run", None):
+            parser.print_help()
+            return 2
+        return int(args.run(args) or 0)
+    except DatagenError as e:
+        print(f"datagen: error: {e}", file=sys.stderr)
+        return e.exit_code
+    except KeyboardInterrupt:
+        print("datagen: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,88 @@
+"""The action model: one pure function shared by the simulator, every expert and every lookahead.
+
+Actions follow Habitat's ids: STOP=0, FORWARD=1 (0.25 m), TURN_LEFT=2, TURN_RIGHT=3 (30 deg).
+Collision rule: FORWARD advances along the heading in 1 cm sub-steps and stops at the last
+sub-step whose cell is free in the inflated navmap (no sliding along walls). The agent
+therefore never crosses an occupied cell and never moves more than 0.25 m; a blocked move
+reports `collided=True`. Turns are exact and never collide. Poses are float64
+(x m, y m, yaw rad in (-pi, pi]) and the same inputs always give the same output.
+"""
+
+from __future__ import annotations
+
+import math
+from enum import IntEnum
+from typing import NamedTuple, Protocol
+
+import numpy as np
+
+FORWARD_M = 0.25
+TURN_RAD = math.radians(30.0)
+SUBSTEP_M = 0.01
+TOKENS = ("stop", "forward", "left", "right")
+
+
+class Action(IntEnum):
+    STOP = 0
+    FORWARD = 1
+    TURN_LEFT = 2
+    TURN_RIGHT = 3
+
+
+class Pose(NamedTuple):
+    x: float
+    y: float
+    yaw: float
+
+
+class FreeSpace(Protocol):
+    def is_free(self, x: float, y: float) -> bool: ...
+
+
+def wrap(yaw: float) -> float:
+    """Yaw in (-pi, pi]."""
+    out = math.remainder(yaw, 2 * math.pi)
+    return math.pi if out == -math.pi else out
+
+
+def step(pose: Pose, action: int, navmap: FreeSpace) -> tuple[Pose, bool]:
+    """Apply one action. Returns (new pose, collided)."""
+    x, y, yaw = float(pose[0]), float(pose[1]), float(pose[2])
+    if action == Action.STOP:
+        return Pose(x, y, yaw), False
+    if action == Action.TURN_LEFT:
+        return Pose(x, y, wrap(yaw + TURN_RAD)), False
+    if action == Action.TURN_RIGHT:
+        return Pose(x, y, wrap(yaw - TURN_RAD)), False
+    if action != Action.FORWARD:
+        raise ValueError(f"unknown action {action!r}; actions are 0-3 (stop, forward, left, right)")
+    c, s = math.cos(yaw), math.sin(yaw)
+    n = int(round(FORWARD_M / SUBSTEP_M))
+    last = (x, y)
+    for k in range(1, n + 1):
+        d = FORWARD_M * k / n
+        px, py = x + c * d, y + s * d
+        if not navmap.is_free(px, py):
+            return Pose(last[0], last[1], yaw), True
+        last = (px, py)
+    return Pose(last[0], last[1], yaw), False
+
+
+def rollout(pose: Pose, actions, navmap: FreeSpace) -> tuple[list[Pose], int]:
+    """Apply actions in turn; returns the poses after each and the number of collisions."""
+    poses, hits = [], 0
+    for a in actions:
+        pose, hit = step(pose, int(a), navmap)
+        poses.append(pose)
+        hits += hit
+        if a == Action.STOP:
+            break
+    return poses, hits
+
+
+def to_tokens(actions) -> str:
+    return " ".join(TOKENS[int(a)] for a in actions)
+
+
+def as_array(actions) -> np.ndarray:
+    return np.asarray([int(a) for a in actions], dtype=np.int8)

@@ -1,0 +1,243 @@
+"""The navigation map: occupancy of the robot's height slab, inflation, reachability, geodesics.
+
+Everything an expert may know about the world goes through this module. Grid rows are y,
+columns are x; cell (i, j) has its centre at (x0 + (j + .5) * cell, y0 + (i + .5) * cell).
+Rasterization is conservative (a cell any solid touches is occupied) and a cell is free
+for a robot of radius r when its centre is farther than r + cell / 2 from every occupied
+cell centre, so a robot standing anywhere in a free cell keeps at least r - cell from solids.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+import skfmm
+
+from datagen.world.spec import Part, SceneObject, SceneSpec
+
+CELL_M = 0.05
+SLAB_M = (0.03, 1.4)  # the robot's height slab: rugs below it are not obstacles, lintels above
+MARGIN_M = 0.5
+_SHIFT = 4  # fillPoly sub-pixel bits
+
+
+@dataclass(frozen=True)
+class GridFrame:
+    """Where a grid lies in the world."""
+
+    x0: float
+    y0: float
+    cell: float
+    shape: tuple[int, int]  # (rows, cols)
+
+    @classmethod
+    def around(cls, bounds: tuple[float, float, float, float], cell: float = CELL_M) -> "GridFrame":
+        x0, y0 = bounds[0] - MARGIN_M, bounds[1] - MARGIN_M
+        cols = int(math.ceil((bounds[2] + MARGIN_M - x0) / cell))
+        rows = int(math.ceil((bounds[3] + MARGIN_M - y0) / cell))
+        return cls(x0, y0, cell, (rows, cols))
+
+    def to_cell(self, x: float, y: float) -> tuple[int, int]:
+        return int(math.floor((y - self.y0) / self.cell)), int(math.floor((x - self.x0) / self.cell))
+
+    def to_world(self, i: int, j: int) -> tuple[float, float]:
+        return self.x0 + (j + 0.5) * self.cell, self.y0 + (i + 0.5) * self.cell
+
+    def inside(self, i: int, j: int) -> bool:
+        return 0 <= i < self.shape[0] and 0 <= j < self.shape[1]
+
+
+def part_outline(part: Part) -> np.ndarray | tuple[float, float, float]:
+    """A box's footprint corners (4x2), or (x, y, r) for round parts."""
+    if part.shape == "box":
+        c, s = math.cos(part.yaw), math.sin(part.yaw)
+        hx, hy = part.size[0], part.size[1]
+        pts = [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)]
+        return np.array([(part.pos[0] + c * a - s * b, part.pos[1] + s * a + c * b) for a, b in pts])
+    return (part.pos[0], part.pos[1], part.size[0])
+
+
+def draw_parts(grid: np.ndarray, frame: GridFrame, parts, slab=SLAB_M, value: int = 1) -> None:
+    """Mark every cell touched by a part overlapping the height slab (in place)."""
+    pad = frame.cell * 0.5
+    scale = (1 << _SHIFT) / frame.cell
+    for part in parts:
+        lo, hi = part.z_range
+        if hi <= slab[0] or lo >= slab[1]:
+            continue
+        out = part_outline(part)
+        if isinstance(out, tuple):
+            x, y, r = out
+            cx, cy = (x - frame.x0) * scale - (1 << _SHIFT) / 2, (y - frame.y0) * scale - (1 << _SHIFT) / 2
+            cv2.circle(grid, (int(round(cx)), int(round(cy))), int(math.ceil((r + pad) * scale)), value, -1,
+                       lineType=cv2.LINE_8, shift=_SHIFT)
+        else:
+            # grow the rectangle by half a cell so every touched cell's centre is covered
+            grown = out + _grow(out, pad)
+            pix = np.round((grown - [frame.x0, frame.y0]) * scale - (1 << _SHIFT) / 2).astype(np.int32)
+            cv2.fillPoly(grid, [pix], value, lineType=cv2.LINE_8, shift=_SHIFT)
+
+
+def _grow(corners: np.ndarray, pad: float) -> np.ndarray:
+    """Offsets that push each corner of a rectangle outward by `pad` along both of its edges."""
+    n = len(corners)
+    out = np.zeros_like(corners)
+    for k in range(n):
+        prev_edge = corners[k] - corners[k - 1]
+        next_edge = corners[k] - corners[(k + 1) % n]
+        out[k] = pad * (prev_edge / np.linalg.norm(prev_edge) + next_edge / np.linalg.norm(next_edge))
+    return out
+
+
+def occupancy(spec: SceneSpec, cell: float = CELL_M, slab=SLAB_M) -> tuple[np.ndarray, GridFrame]:
+    """uint8 grid, 1 where a wall or object occupies the robot's height slab."""
+    frame = GridFrame.around(spec.bounds, cell)
+    grid = np.zeros(frame.shape, np.uint8)
+    draw_parts(grid, frame, spec.structure, slab)
+    draw_parts(grid, frame, [p for o in spec.objects for p in o.parts], slab)
+    # outside every room is solid: the robot never leaves the apartment
+    inside = np.zeros(frame.shape, np.uint8)
+    for room in spec.rooms:
+        pix = np.round((np.array(room.polygon) - [frame.x0, frame.y0]) / cell - 0.5).astype(np.int32)
+        cv2.fillPoly(inside, [pix], 1)
+    grid[inside == 0] = 1
+    return grid, frame
+
+
+def clearance(occ: np.ndarray, cell: float) -> np.ndarray:
+    """Distance in metres from each cell centre to the nearest occupied cell centre."""
+    return cv2.distanceTransform((occ == 0).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE) * cell
+
+
+def inflate(clear_m: np.ndarray, radius: float, cell: float) -> np.ndarray:
+    """bool grid: True where a robot of `radius` may stand."""
+    return clear_m > radius + 0.5 * cell
+
+
+def components(free: np.ndarray) -> np.ndarray:
+    """int32 labels of 8-connected free regions (0 is blocked)."""
+    _, labels = cv2.connectedComponents(free.astype(np.uint8), connectivity=8)
+    return labels
+
+
+def room_raster(spec: SceneSpec, frame: GridFrame) -> np.ndarray:
+    """int16 grid: index of the room containing each cell centre, -1 outside every room."""
+    grid = np.full(frame.shape, -1, np.int16)
+    for k, room in enumerate(spec.rooms):
+        pix = np.round((np.array(room.polygon) - [frame.x0, frame.y0]) / frame.cell - 0.5).astype(np.int32)
+        cv2.fillPoly(grid, [pix], k)
+    return grid
+
+
+@dataclass
+class NavMap:
+    """The navigable area of one scene for one robot radius, with cached geodesic fields.
+
+    Build with `NavMap.build(spec, radius)`. `free` is the inflated free space, `reachable`
+    the part of it connected to `start` once `restrict_to(start)` is called.
+    """
+
+    spec: SceneSpec
+    radius: float
+    frame: GridFrame
+    occ: np.ndarray
+    clear_m: np.ndarray
+    free: np.ndarray
+    rooms: np.ndarray
+    _fields: dict = field(default_factory=dict, repr=False)
+
+    @classmethod
+    def build(cls, spec: SceneSpec, radius: float, cell: float = CELL_M) -> "NavMap":
+        occ, frame = occupancy(spec, cell)
+        clear_m = clearance(occ, cell)
+        return cls(spec, float(radius), frame, occ, clear_m, inflate(clear_m, radius, cell), room_raster(spec, frame))
+
+    # -- queries ---------------------------------------------------------------------------
+    def is_free(self, x: float, y: float) -> bool:
+        i, j = self.frame.to_cell(x, y)
+        return self.frame.inside(i, j) and bool(self.free[i, j])
+
+    def room_at(self, x: float, y: float) -> str | None:
+        i, j = self.frame.to_cell(x, y)
+        if not self.frame.inside(i, j) or self.rooms[i, j] < 0:
+            return None
+        return self.spec.rooms[int(self.rooms[i, j])].id
+
+    def clearance_at(self, x: float, y: float) -> float:
+        i, j = self.frame.to_cell(x, y)
+        return float(self.clear_m[i, j]) if self.frame.inside(i, j) else 0.0
+
+    def component_of(self, x: float, y: float) -> np.ndarray:
+        """bool grid of the free cells connected to (x, y)."""
+        labels = components(self.free)
+        i, j = self.frame.to_cell(x, y)
+        if not self.frame.inside(i, j) or labels[i, j] == 0:
+            return np.zeros_like(self.free)
+        return labels == labels[i, j]
+
+    # -- geodesics -------------------------------------------------------------------------
+    def geodesic_field(self, goal_mask: np.ndarray, key) -> np.ndarray:
+        """Geodesic distance (m) from every free cell to the goal region; inf where unreachable.
+
+        Cached under `key`, which the caller chooses to identify the goal (a point, an object).
+        """
+        if key in self._fields:
+            return self._fields[key]
+        goal = goal_mask & self.free
+        if not goal.any():
+            raise ValueError(f"goal region {key!r} has no free cell for radius {self.radius}")
+        phi = np.where(goal, -1.0, 1.0)
+        phi = np.ma.MaskedArray(phi, mask=~self.free)
+        dist = skfmm.distance(phi, dx=self.frame.cell)
+        out = np.where(np.ma.getmaskarray(dist), np.inf, np.ma.filled(dist, np.inf))
+        out = np.where(goal, 0.0, np.maximum(out, 0.0))
+        out[~self.free] = np.inf
+        # cells cut off from the goal are left as positive distances by fmm: make them inf
+        labels = components(self.free)
+        keep = np.isin(labels, np.unique(labels[goal]))
+        out[~keep] = np.inf
+        self._fields[key] = out
+        return out
+
+    def point_goal(self, x: float, y: float, radius_m: float = 0.0) -> np.ndarray:
+        """Mask of cells within `radius_m` of a point (at least the point's own cell)."""
+        ii, jj = np.indices(self.frame.shape)
+        cx, cy = self.frame.x0 + (jj + 0.5) * self.frame.cell, self.frame.y0 + (ii + 0.5) * self.frame.cell
+        mask = (cx - x) ** 2 + (cy - y) ** 2 <= max(radius_m, 0.0) ** 2
+        i, j = self.frame.to_cell(x, y)
+        if self.frame.inside(i, j):
+            mask[i, j] = True
+        return mask
+
+    def object_goal(self, obj: SceneObject, radius_m: float) -> np.ndarray:
+        """Mask of cells within `radius_m` of an object's footprint."""
+        ii, jj = np.indices(self.frame.shape)
+        cx, cy = self.frame.x0 + (jj + 0.5) * self.frame.cell, self.frame.y0 + (ii + 0.5) * self.frame.cell
+        c, s = math.cos(obj.yaw), math.sin(obj.yaw)
+        dx, dy = cx - obj.pos[0], cy - obj.pos[1]
+        lx, ly = c * dx + s * dy, -s * dx + c * dy
+        ex = np.maximum(np.abs(lx) - obj.half_extents[0], 0.0)
+        ey = np.maximum(np.abs(ly) - obj.half_extents[1], 0.0)
+        return np.hypot(ex, ey) <= radius_m
+
+    def distance(self, field_m: np.ndarray, x: float, y: float) -> float:
+        """Bilinear geodesic distance at a point; falls back to the cell value near obstacles."""
+        fx = (x - self.frame.x0) / self.frame.cell - 0.5
+        fy = (y - self.frame.y0) / self.frame.cell - 0.5
+        j0, i0 = int(math.floor(fx)), int(math.floor(fy))
+        i, j = self.frame.to_cell(x, y)
+        if not self.frame.inside(i, j):
+            return math.inf
+        here = float(field_m[i, j])
+        if not (0 <= i0 < self.frame.shape[0] - 1 and 0 <= j0 < self.frame.shape[1] - 1):
+            return here
+        block = field_m[i0:i0 + 2, j0:j0 + 2]
+        if not np.isfinite(block).all():
+            return here
+        tx, ty = fx - j0, fy - i0
+        top = block[0, 0] * (1 - tx) + block[0, 1] * tx
+        bot = block[1, 0] * (1 - tx) + block[1, 1] * tx
+        return float(top * (1 - ty) + bot * ty)
