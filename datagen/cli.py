@@ -86,11 +86,61 @@ def _writable_dir(path: Path) -> None:
         raise ConfigError(f"output directory {path} is not writable; choose another --out")
 
 
+# -- datagen rollout --------------------------------------------------------------------
+def _add_rollout(sub) -> None:
+    from datagen.tasks import TASKS
+
+    p = sub.add_parser("rollout", help="run experts in generated apartments and write a sharded dataset",
+                       description="Roll out expert episodes and write shards of Parquet (frames stored once, "
+                                   "samples referencing them). Same flags and seed: the same dataset, whatever "
+                                   "--workers and however the episodes are cut into shards.")
+    p.add_argument("--task", default="vln", help=f"task to roll out: {', '.join(TASKS)} (default vln)")
+    p.add_argument("--shards", type=_pos_int, default=2, help="number of shards (default 2)")
+    p.add_argument("--episodes-per-shard", type=_pos_int, default=8, help="episodes in each shard (default 8)")
+    p.add_argument("--split", default="train", help="train | val | test: disjoint scene ranges (default train)")
+    p.add_argument("--out", type=Path, default=Path("data"), help="dataset root (default ./data)")
+    p.add_argument("--workers", type=_pos_int, default=None, help="worker processes (default: one per core)")
+    p.add_argument("--seed", type=_nonneg_int, default=0, help="run seed (default 0)")
+    p.add_argument("--width", type=_pos_int, default=224, help="frame width in pixels (default 224)")
+    p.add_argument("--height", type=_pos_int, default=224, help="frame height in pixels (default 224)")
+    p.add_argument("--max-steps", type=_pos_int, default=500, help="step limit of an episode (default 500)")
+    p.add_argument("--episodes-per-scene", type=_pos_int, default=8, help="consecutive episodes sharing a scene")
+    p.add_argument("--resume", action="store_true", help="finish an interrupted run: redo only missing shards")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(run=_run_rollout)
+
+
+def _run_rollout(args) -> int:
+    import os
+
+    from datagen import runner
+    from datagen.config import RolloutConfig
+
+    config = RolloutConfig(task=args.task, split=args.split, seed=args.seed, episodes_per_shard=args.episodes_per_shard,
+                           episodes_per_scene=args.episodes_per_scene, width=args.width, height=args.height,
+                           max_steps=args.max_steps)
+    workers = args.workers or os.cpu_count() or 1
+    report = runner.run(config, args.shards, args.out, workers=workers, resume=args.resume,
+                        progress_bar=not args.quiet, command="datagen " + " ".join(sys.argv[1:]))
+    fps = report.frames / max(report.seconds, 1e-9)
+    print(f"{args.out}: wrote {len(report.written)} shards, kept {len(report.skipped)} finished ones; "
+          f"{report.episodes} episodes, {report.frames} frames, {report.samples} samples in {report.seconds:.1f} s "
+          f"({fps:.0f} frames/s)")
+    if any(report.dropped.values()):
+        print(f"  dropped episodes: {report.dropped}")
+    print(f"  shards: {args.out / 'shards'}; dataset manifest: {args.out / 'manifest.json'}")
+    print(f"  look at it: python -c \"import pyarrow.parquet as pq; "
+          f"print(pq.read_table('{args.out}/shards/{(report.written or report.skipped)[0]}/samples.parquet')"
+          f".to_pandas().head())\"" if (report.written or report.skipped) else "")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="datagen", description="Dataset factory for video vision-language-action navigation "
                                                  "models (Uni-NaVid style) on MuJoCo.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     _add_scenes(sub)
+    _add_rollout(sub)
     return parser
 
 

@@ -36,7 +36,7 @@ class Pose(NamedTuple):
 
 
 class FreeSpace(Protocol):
-    def is_free(self, x: float, y: float) -> bool: ...
+    def free_points(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray: ...
 
 
 def wrap(yaw: float) -> float:
@@ -56,16 +56,30 @@ def step(pose: Pose, action: int, navmap: FreeSpace) -> tuple[Pose, bool]:
         return Pose(x, y, wrap(yaw - TURN_RAD)), False
     if action != Action.FORWARD:
         raise ValueError(f"unknown action {action!r}; actions are 0-3 (stop, forward, left, right)")
-    c, s = math.cos(yaw), math.sin(yaw)
-    n = int(round(FORWARD_M / SUBSTEP_M))
-    last = (x, y)
-    for k in range(1, n + 1):
-        d = FORWARD_M * k / n
-        px, py = x + c * d, y + s * d
-        if not navmap.is_free(px, py):
-            return Pose(last[0], last[1], yaw), True
-        last = (px, py)
-    return Pose(last[0], last[1], yaw), False
+    xs, ys, hit = forward_many(x, y, np.array([yaw]), navmap)
+    return Pose(float(xs[0]), float(ys[0]), yaw), bool(hit[0])
+
+
+_FRACTIONS = FORWARD_M * np.arange(1, int(round(FORWARD_M / SUBSTEP_M)) + 1) / int(round(FORWARD_M / SUBSTEP_M))
+
+
+def forward_many(x: float, y: float, yaws: np.ndarray, navmap: FreeSpace):
+    """FORWARD from one position along several headings at once: (xs, ys, collided).
+
+    The one implementation of FORWARD: `step` calls it with a single heading, and experts
+    call it to score many headings in one go, so both always agree to the last bit.
+    """
+    c, s = np.cos(yaws)[:, None], np.sin(yaws)[:, None]
+    px, py = x + c * _FRACTIONS, y + s * _FRACTIONS
+    free = navmap.free_points(px, py)
+    blocked = ~free
+    hit = blocked.any(axis=1)
+    first = np.where(hit, blocked.argmax(axis=1), free.shape[1])  # index of the first blocked sub-step
+    rows = np.arange(len(yaws))
+    last = np.maximum(first - 1, 0)
+    xs = np.where(first > 0, px[rows, last], x)
+    ys = np.where(first > 0, py[rows, last], y)
+    return xs, ys, hit
 
 
 def rollout(pose: Pose, actions, navmap: FreeSpace) -> tuple[list[Pose], int]:

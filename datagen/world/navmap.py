@@ -133,6 +133,29 @@ def room_raster(spec: SceneSpec, frame: GridFrame) -> np.ndarray:
 
 
 @dataclass
+class SceneGrid:
+    """What every robot radius shares in one scene: occupancy, clearance, room raster.
+
+    Build once per scene; `navmap(radius)` is then cheap (a threshold).
+    """
+
+    spec: SceneSpec
+    frame: GridFrame
+    occ: np.ndarray
+    clear_m: np.ndarray
+    rooms: np.ndarray
+
+    @classmethod
+    def build(cls, spec: SceneSpec, cell: float = CELL_M) -> "SceneGrid":
+        occ, frame = occupancy(spec, cell)
+        return cls(spec, frame, occ, clearance(occ, cell), room_raster(spec, frame))
+
+    def navmap(self, radius: float) -> "NavMap":
+        return NavMap(self.spec, float(radius), self.frame, self.occ, self.clear_m,
+                      inflate(self.clear_m, radius, self.frame.cell), self.rooms)
+
+
+@dataclass
 class NavMap:
     """The navigable area of one scene for one robot radius, with cached geodesic fields.
 
@@ -151,14 +174,34 @@ class NavMap:
 
     @classmethod
     def build(cls, spec: SceneSpec, radius: float, cell: float = CELL_M) -> "NavMap":
-        occ, frame = occupancy(spec, cell)
-        clear_m = clearance(occ, cell)
-        return cls(spec, float(radius), frame, occ, clear_m, inflate(clear_m, radius, cell), room_raster(spec, frame))
+        return SceneGrid.build(spec, cell).navmap(radius)
+
+    def _centres(self) -> tuple[np.ndarray, np.ndarray]:
+        if "centres" not in self._fields:
+            jj = np.arange(self.frame.shape[1])
+            ii = np.arange(self.frame.shape[0])
+            self._fields["centres"] = (self.frame.x0 + (jj[None, :] + 0.5) * self.frame.cell,
+                                       self.frame.y0 + (ii[:, None] + 0.5) * self.frame.cell)
+        return self._fields["centres"]
 
     # -- queries ---------------------------------------------------------------------------
     def is_free(self, x: float, y: float) -> bool:
         i, j = self.frame.to_cell(x, y)
         return self.frame.inside(i, j) and bool(self.free[i, j])
+
+    def free_points(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        """Vectorized is_free: bool array shaped like xs."""
+        i = np.floor((ys - self.frame.y0) / self.frame.cell).astype(np.int64)
+        j = np.floor((xs - self.frame.x0) / self.frame.cell).astype(np.int64)
+        inside = (i >= 0) & (i < self.frame.shape[0]) & (j >= 0) & (j < self.frame.shape[1])
+        out = np.zeros(xs.shape, bool)
+        out[inside] = self.free[i[inside], j[inside]]
+        return out
+
+    def clearance_points(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        i = np.clip(np.floor((ys - self.frame.y0) / self.frame.cell).astype(np.int64), 0, self.frame.shape[0] - 1)
+        j = np.clip(np.floor((xs - self.frame.x0) / self.frame.cell).astype(np.int64), 0, self.frame.shape[1] - 1)
+        return self.clear_m[i, j]
 
     def room_at(self, x: float, y: float) -> str | None:
         i, j = self.frame.to_cell(x, y)
@@ -170,9 +213,16 @@ class NavMap:
         i, j = self.frame.to_cell(x, y)
         return float(self.clear_m[i, j]) if self.frame.inside(i, j) else 0.0
 
+    @property
+    def labels(self) -> np.ndarray:
+        """Connected-component labels of the free space (cached)."""
+        if "labels" not in self._fields:
+            self._fields["labels"] = components(self.free)
+        return self._fields["labels"]
+
     def component_of(self, x: float, y: float) -> np.ndarray:
         """bool grid of the free cells connected to (x, y)."""
-        labels = components(self.free)
+        labels = self.labels
         i, j = self.frame.to_cell(x, y)
         if not self.frame.inside(i, j) or labels[i, j] == 0:
             return np.zeros_like(self.free)
@@ -196,7 +246,7 @@ class NavMap:
         out = np.where(goal, 0.0, np.maximum(out, 0.0))
         out[~self.free] = np.inf
         # cells cut off from the goal are left as positive distances by fmm: make them inf
-        labels = components(self.free)
+        labels = self.labels
         keep = np.isin(labels, np.unique(labels[goal]))
         out[~keep] = np.inf
         self._fields[key] = out
@@ -204,8 +254,7 @@ class NavMap:
 
     def point_goal(self, x: float, y: float, radius_m: float = 0.0) -> np.ndarray:
         """Mask of cells within `radius_m` of a point (at least the point's own cell)."""
-        ii, jj = np.indices(self.frame.shape)
-        cx, cy = self.frame.x0 + (jj + 0.5) * self.frame.cell, self.frame.y0 + (ii + 0.5) * self.frame.cell
+        cx, cy = self._centres()
         mask = (cx - x) ** 2 + (cy - y) ** 2 <= max(radius_m, 0.0) ** 2
         i, j = self.frame.to_cell(x, y)
         if self.frame.inside(i, j):
@@ -213,15 +262,28 @@ class NavMap:
         return mask
 
     def object_goal(self, obj: SceneObject, radius_m: float) -> np.ndarray:
-        """Mask of cells within `radius_m` of an object's footprint."""
-        ii, jj = np.indices(self.frame.shape)
-        cx, cy = self.frame.x0 + (jj + 0.5) * self.frame.cell, self.frame.y0 + (ii + 0.5) * self.frame.cell
+        """Mask of cells within `radius_m` of an object's footprint (computed in a window)."""
+        mask = np.zeros(self.frame.shape, bool)
+        reach = math.hypot(*obj.half_extents) + radius_m + self.frame.cell
+        i0, j0 = self.frame.to_cell(obj.pos[0] - reach, obj.pos[1] - reach)
+        i1, j1 = self.frame.to_cell(obj.pos[0] + reach, obj.pos[1] + reach)
+        i0, j0 = max(i0, 0), max(j0, 0)
+        i1, j1 = min(i1 + 1, self.frame.shape[0]), min(j1 + 1, self.frame.shape[1])
+        if i0 >= i1 or j0 >= j1:
+            return mask
+        cx, cy = self._centres()
+        cx, cy = cx[:, j0:j1], cy[i0:i1, :]
         c, s = math.cos(obj.yaw), math.sin(obj.yaw)
         dx, dy = cx - obj.pos[0], cy - obj.pos[1]
         lx, ly = c * dx + s * dy, -s * dx + c * dy
         ex = np.maximum(np.abs(lx) - obj.half_extents[0], 0.0)
         ey = np.maximum(np.abs(ly) - obj.half_extents[1], 0.0)
-        return np.hypot(ex, ey) <= radius_m
+        mask[i0:i1, j0:j1] = np.hypot(ex, ey) <= radius_m
+        return mask
+
+    def distances(self, field_m: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        """`distance` at many points."""
+        return np.array([self.distance(field_m, float(x), float(y)) for x, y in zip(xs, ys)])
 
     def distance(self, field_m: np.ndarray, x: float, y: float) -> float:
         """Bilinear geodesic distance at a point; falls back to the cell value near obstacles."""

@@ -1,0 +1,66 @@
+"""The resolved configuration of a run: a frozen dataclass whose canonical hash names its shards.
+
+Only what changes the data goes into the hash: task, split, seed, embodiment ranges,
+resolution, episode layout. How work is spread (`shards`, `workers`, `out`, `resume`) is
+not part of it, so `--workers 2` and `--workers 1` write the same shards.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+from dataclasses import dataclass
+
+from datagen.errors import ConfigError
+from datagen.world import scenegen
+from datagen.world.sim import check_resolution
+
+
+@dataclass(frozen=True)
+class RolloutConfig:
+    task: str = "vln"
+    split: str = "train"
+    seed: int = 0
+    source: str = "gt"
+    episodes_per_shard: int = 8
+    episodes_per_scene: int = 8
+    width: int = 224
+    height: int = 224
+    hfov_deg: float = 90.0
+    camera_height_m: tuple[float, float] = (0.88, 1.25)
+    radius_m: tuple[float, float] = (0.1, 0.3)
+    max_steps: int = 500
+    jpeg_quality: int = 90
+    mcap: bool = False
+
+    def __post_init__(self):
+        from datagen.tasks import get_task
+
+        get_task(self.task)
+        if self.split not in scenegen.SPLITS:
+            raise ConfigError(f"unknown split {self.split!r}; use one of {', '.join(scenegen.SPLITS)}")
+        if not isinstance(self.seed, int) or self.seed < 0:
+            raise ConfigError(f"seed must be a whole number >= 0, got {self.seed!r}")
+        for name in ("episodes_per_shard", "episodes_per_scene", "max_steps"):
+            v = getattr(self, name)
+            if not isinstance(v, int) or v < 1:
+                raise ConfigError(f"{name.replace('_', '-')} must be a whole number >= 1, got {v!r}")
+        check_resolution(self.width, self.height)
+        if not 10.0 <= self.hfov_deg <= 150.0:
+            raise ConfigError(f"hfov must be 10-150 degrees, got {self.hfov_deg}")
+        for name, lo, hi in (("camera_height_m", 0.2, 2.0), ("radius_m", 0.05, 0.6)):
+            a, b = getattr(self, name)
+            if not (math.isfinite(a) and math.isfinite(b) and lo <= a <= b <= hi):
+                raise ConfigError(f"{name} range ({a}, {b}) must satisfy {lo} <= low <= high <= {hi}")
+        if not 1 <= self.jpeg_quality <= 100:
+            raise ConfigError(f"jpeg quality must be 1-100, got {self.jpeg_quality}")
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    @property
+    def config_hash(self) -> str:
+        canon = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(canon.encode()).hexdigest()

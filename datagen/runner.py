@@ -1,0 +1,342 @@
+"""The runner: cut a run into shards, execute them, resume, report progress.
+
+A shard is a pure function of (config, shard index): `run_shard` writes it whole (temp
+directory, manifest last, rename) and returns its manifest. Shard k holds episodes
+[k * E, (k + 1) * E) in index order; episode i draws its randomness from
+(seed, task, split, i) and its scene from (seed, split, i // episodes_per_scene), so the
+shard layout and the worker count change how work is grouped, never what is made.
+Consecutive episodes share a scene, so scene generation, compilation, the renderer and
+distance fields are reused within a shard.
+
+Workers are processes started with `spawn` (never forked after an EGL context exists),
+each with `LP_NUM_THREADS=1` and its own renderer. A lock on the output root keeps two
+runs from writing the same dataset; it is a `flock`, so the kernel releases it when a run
+dies.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import multiprocessing as mp
+import os
+import platform
+import queue
+import shutil
+import sys
+import time
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+from pathlib import Path
+
+from datagen.config import RolloutConfig
+from datagen.errors import ConfigError, EpisodeSamplingError, StoreError
+from datagen.rng import key_entropy, make_rng
+from datagen.store import layout
+from datagen.store.sha import write_json_atomic
+
+SAMPLING_ATTEMPTS = 5
+
+
+# -- what an episode and a scene are -------------------------------------------------------
+def scene_seed(config: RolloutConfig, index: int) -> int:
+    from datagen.world import scenegen
+
+    lo, hi = scenegen.SPLITS[config.split]
+    scene_index = index // config.episodes_per_scene
+    return lo + key_entropy("scene-pick", config.seed, config.split, scene_index) % (hi - lo)
+
+
+def shard_episodes(config: RolloutConfig, shard: int) -> range:
+    e = config.episodes_per_shard
+    return range(shard * e, (shard + 1) * e)
+
+
+def shard_name(config: RolloutConfig, shard: int) -> layout.ShardName:
+    return layout.ShardName(config.task, config.source, config.split, config.config_hash, shard)
+
+
+def plan_one(config: RolloutConfig, ctx, index: int):
+    """Plan episode `index` on its scene; None (with a reason) if it cannot be made."""
+    from datagen.tasks import get_task
+    from datagen.world.sim import Embodiment
+
+    task = get_task(config.task)
+    eid = layout.episode_id(config.task, config.source, config.split, config.seed, index)
+    meta = {"episode_id": eid, "source": config.source, "split": config.split, "index": index}
+    for attempt in range(SAMPLING_ATTEMPTS):
+        rng = make_rng(config.seed, config.task, config.split, index, attempt)
+        emb = Embodiment.sample(rng, config.width, config.height, config.camera_height_m, config.radius_m,
+                                config.hfov_deg)
+        try:
+            plan = task.plan_episode(ctx, rng, meta, emb, config.max_steps)
+        except EpisodeSamplingError:
+            continue
+        return (plan, None) if plan.success else (None, "expert_failed")
+    return None, "unsampled"
+
+
+# -- one shard ---------------------------------------------------------------------------------
+def run_shard(config: RolloutConfig, shard: int, root: Path, progress=None) -> dict:
+    """Write shard `shard` of `config` under `root` and return its manifest."""
+    from datagen import rollout
+    from datagen.episode import SceneContext
+    from datagen.store.parquet_sink import ShardWriter
+    from datagen.world import scenegen
+    from datagen.world.sim import Sim
+
+    name = shard_name(config, shard)
+    episodes = shard_episodes(config, shard)
+    dropped = {"expert_failed": 0, "unsampled": 0}
+    header = {"config_hash": config.config_hash, "config": config.to_dict(), "task": config.task,
+              "source": config.source, "split": config.split, "shard_index": shard,
+              "episodes_range": [episodes.start, episodes.stop], "seed": config.seed, "renderer": renderer_stack()}
+    scenes = []
+    with ShardWriter(root, name, header) as writer:
+        ctx = sim = None
+        current = None
+        for index in episodes:
+            seed = scene_seed(config, index)
+            if seed != current:
+                if sim is not None:
+                    sim.close()
+                ctx = SceneContext.build(scenegen.generate(seed, max_radius=max(0.3, config.radius_m[1])))
+                sim, current = Sim(ctx.spec, config.width, config.height, config.hfov_deg), seed
+                scenes.append(seed)
+            plan, why = plan_one(config, ctx, index)
+            if plan is None:
+                dropped[why] += 1
+                if progress:
+                    progress(1, 0)
+                continue
+            traj = rollout.render(sim, plan, config.jpeg_quality)
+            writer.add_episode(*rollout.episode_rows(traj))
+            if progress:
+                progress(1, len(traj.jpegs))
+        if sim is not None:
+            sim.close()
+        return writer.finish({"dropped": dropped, "scenes": scenes})
+
+
+def renderer_stack() -> dict:
+    """What decides the pixels: same stack, same pixels."""
+    import cv2
+    import mujoco
+
+    return {"mujoco": mujoco.__version__, "gl": os.environ.get("MUJOCO_GL", ""), "opencv": cv2.__version__,
+            "python": platform.python_version(), "machine": platform.machine()}
+
+
+# -- the run -----------------------------------------------------------------------------------
+class OutputLock:
+    """An exclusive flock on OUT/.datagen.lock for the life of a run."""
+
+    def __init__(self, root: Path):
+        self.path = layout.lock_file(root)
+        self.fd = None
+
+    def __enter__(self):
+        self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(self.fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(self.fd, 64, 0).decode(errors="replace").strip() or "?"
+            os.close(self.fd)
+            raise StoreError(f"another datagen run (pid {holder}) is writing to {self.path.parent}; "
+                             "wait for it to finish or choose another --out") from None
+        os.ftruncate(self.fd, 0)
+        os.pwrite(self.fd, str(os.getpid()).encode(), 0)
+        return self
+
+    def __exit__(self, *exc):
+        os.close(self.fd)
+
+
+def prepare_output(root: Path) -> None:
+    try:
+        layout.shards_dir(root).mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ConfigError(f"cannot create output directory {root}: {e.strerror}; choose another --out") from None
+    if not os.access(root, os.W_OK):
+        raise ConfigError(f"output directory {root} is not writable; choose another --out")
+
+
+def shard_is_done(root: Path, config: RolloutConfig, shard: int) -> bool:
+    """A shard counts as done only if its manifest parses, carries this config's hash and
+    episode range, and every file it lists exists at its recorded size."""
+    d = layout.shard_dir(root, shard_name(config, shard))
+    try:
+        m = json.loads((d / layout.SHARD_MANIFEST).read_text())
+    except (OSError, ValueError):
+        return False
+    r = shard_episodes(config, shard)
+    if m.get("config_hash") != config.config_hash or m.get("episodes_range") != [r.start, r.stop]:
+        return False
+    try:
+        return all((d / f).stat().st_size == info["bytes"] for f, info in m["files"].items())
+    except (OSError, KeyError, TypeError):
+        return False
+
+
+@dataclass
+class RunReport:
+    root: Path
+    written: list[str]
+    skipped: list[str]
+    episodes: int
+    frames: int
+    samples: int
+    dropped: dict
+    seconds: float
+
+
+def run(config: RolloutConfig, shards: int, root: Path, workers: int = 1, resume: bool = False,
+        progress_bar: bool = True, command: str = "") -> RunReport:
+    """Make (or finish, with `resume`) `shards` shards of `config` under `root`."""
+    if shards < 1:
+        raise ConfigError(f"--shards must be >= 1, got {shards}")
+    if workers < 1:
+        raise ConfigError(f"--workers must be >= 1, got {workers}")
+    root = Path(root)
+    prepare_output(root)
+    t0 = time.perf_counter()
+    with OutputLock(root):
+        _clear_temp(root)
+        todo, skipped = [], []
+        for k in range(shards):
+            done = shard_is_done(root, config, k)
+            if done and not resume:
+                raise StoreError(f"{root} already holds shard {shard_name(config, k)} of this config; "
+                                 "pass --resume to finish that run, or choose another --out")
+            (skipped if done else todo).append(k)
+        _record_run(root, config, command)
+        for k in skipped:  # a resumed shard may have landed before its manifest entry
+            _record_shard(root, json.loads((layout.shard_dir(root, shard_name(config, k)) / layout.SHARD_MANIFEST).read_text()))
+        bar = _bar(len(todo) * config.episodes_per_shard, progress_bar)
+        frames_done = [0]
+
+        def tick(episodes: int, frames: int) -> None:
+            frames_done[0] += frames
+            bar.update(episodes)
+            dt = max(time.perf_counter() - t0, 1e-9)
+            bar.set_postfix_str(f"{frames_done[0] / dt:.0f} frames/s", refresh=False)
+
+        manifests = []
+        try:
+            if workers == 1 or len(todo) <= 1:
+                for k in todo:
+                    m = run_shard(config, k, root, tick)
+                    _record_shard(root, m)
+                    manifests.append(m)
+            else:
+                manifests = _run_pool(config, todo, root, workers, tick)
+        finally:
+            bar.close()
+    totals = {"episodes": 0, "frames": 0, "samples": 0}
+    dropped = {"expert_failed": 0, "unsampled": 0}
+    for m in manifests:
+        for key in totals:
+            totals[key] += m["counts"][key]
+        for key in dropped:
+            dropped[key] += m["counts"]["dropped"].get(key, 0)
+    return RunReport(root, [m["shard"] for m in manifests], [str(shard_name(config, k)) for k in skipped],
+                     totals["episodes"], totals["frames"], totals["samples"], dropped, time.perf_counter() - t0)
+
+
+def _bar(total: int, enabled: bool):
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="ep", desc="episodes", disable=not enabled, file=sys.stderr, dynamic_ncols=True)
+
+
+def _clear_temp(root: Path) -> None:
+    """Temp shards of dead runs (we hold the lock, so nobody is writing them)."""
+    for d in layout.shards_dir(root).glob(f"{layout.TMP_PREFIX}*"):
+        shutil.rmtree(d, ignore_errors=True)
+
+
+def _load_dataset_manifest(root: Path) -> dict:
+    path = layout.dataset_manifest(root)
+    if not path.exists():
+        return {"schema_version": layout.SCHEMA_VERSION, "runs": [], "shards": {}}
+    try:
+        return json.loads(path.read_text())
+    except ValueError:
+        raise StoreError(f"{path} is not valid JSON; run `datagen validate {root}` to inspect the dataset") from None
+
+
+def _record_run(root: Path, config: RolloutConfig, command: str) -> None:
+    m = _load_dataset_manifest(root)
+    entry = {"config": config.to_dict(), "config_hash": config.config_hash, "command": command,
+             "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+    if not any(r.get("config_hash") == config.config_hash for r in m["runs"]):
+        m["runs"].append(entry)
+    else:
+        for r in m["runs"]:
+            if r.get("config_hash") == config.config_hash:
+                r.setdefault("resumed_utc", []).append(entry["started_utc"])
+    write_json_atomic(layout.dataset_manifest(root), m)
+
+
+def _record_shard(root: Path, manifest: dict) -> None:
+    from datagen.store.sha import file_sha256
+
+    m = _load_dataset_manifest(root)
+    d = layout.shard_dir(root, manifest["shard"])
+    m["shards"][manifest["shard"]] = {
+        "config_hash": manifest["config_hash"], "task": manifest["task"], "source": manifest["source"],
+        "split": manifest["split"], "shard_index": manifest["shard_index"], "counts": manifest["counts"],
+        "manifest_sha256": file_sha256(d / layout.SHARD_MANIFEST),
+    }
+    write_json_atomic(layout.dataset_manifest(root), m)
+
+
+# -- the process pool --------------------------------------------------------------------------
+_QUEUE = None
+
+
+def _init_worker(q) -> None:
+    global _QUEUE
+    _QUEUE = q
+    os.environ["LP_NUM_THREADS"] = "1"
+    os.environ.setdefault("MUJOCO_GL", "egl")
+
+
+def _worker_tick(episodes: int, frames: int) -> None:
+    _QUEUE.put((episodes, frames))
+
+
+def _worker_shard(config: RolloutConfig, shard: int, root: str) -> dict:
+    return run_shard(config, shard, Path(root), _worker_tick)
+
+
+def _run_pool(config, todo, root: Path, workers: int, tick) -> list[dict]:
+    ctx = mp.get_context("spawn")
+    q = ctx.Queue()
+    manifests = []
+    with ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx, initializer=_init_worker,
+                             initargs=(q,)) as pool:
+        pending = {pool.submit(_worker_shard, config, k, str(root)) for k in todo}
+        try:
+            while pending:
+                done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+                _drain(q, tick)
+                for fut in done:
+                    m = fut.result()
+                    _record_shard(root, m)
+                    manifests.append(m)
+            _drain(q, tick)
+        except BaseException:
+            for fut in pending:
+                fut.cancel()
+            raise
+    return sorted(manifests, key=lambda m: m["shard_index"])
+
+
+def _drain(q, tick) -> None:
+    while True:
+        try:
+            episodes, frames = q.get_nowait()
+        except queue.Empty:
+            return
+        tick(episodes, frames)

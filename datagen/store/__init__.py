@@ -1,0 +1,4 @@
+"""Storage: the on-disk layout, schemas, Parquet sink, manifests, lock, (later) reader and validate.
+
+`store` takes plain records (dataclasses, dicts, Arrow tables), never a simulator.
+"""

@@ -1,0 +1,138 @@
+"""VLN: follow a route through 2-5 landmarks across rooms, described in R2R or RxR style.
+
+Episode: a start pose, landmarks chained so that each leg is 1.5-9 m of geodesic distance
+(R2R routes 5-20 m, RxR 12-40 m), a viewpoint in front of each landmark, and the route
+follower reaching them in turn. Success: STOP within 3 m of the goal (the last viewpoint)
+in at most 500 steps. SPL is measured against the reference path through the landmarks
+(the path the instruction describes); `geodesic_distance` is the straight start-to-goal
+geodesic as in R2R.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from datagen.episode import EpisodePlan, InstructionText, SceneContext
+from datagen.errors import EpisodeSamplingError
+from datagen.language import route
+from datagen.language.referring import landmarks
+from datagen.world.actions import TURN_RAD, Action, Pose
+from datagen.world.navmap import NavMap
+from datagen.world.sim import Embodiment
+from experts.geodesic import RouteFollower, Waypoint
+
+NAME = "vln"
+SUCCESS_M = 3.0
+STYLES = {"r2r": ((2, 3), (5.0, 20.0)), "rxr": ((3, 5), (12.0, 40.0))}
+RXR_SHARE = 0.3
+LEG_M = (1.5, 9.0)
+VIEW_M = 1.0  # a viewpoint is within this of the landmark's footprint
+ATTEMPTS = 30
+
+
+def main_component(navmap: NavMap) -> np.ndarray:
+    labels = navmap.labels
+    counts = np.bincount(labels[labels > 0])
+    return labels == (int(np.argmax(counts)) if counts.size else -1)
+
+
+def viewpoint(navmap: NavMap, obj, reachable: np.ndarray) -> tuple[float, float] | None:
+    """The reachable cell near the object's footprint closest to a point 0.6 m before its front."""
+    near = navmap.object_goal(obj, VIEW_M) & reachable
+    if not near.any():
+        return None
+    fx = obj.pos[0] - math.sin(obj.yaw) * (obj.half_extents[1] + 0.6)
+    fy = obj.pos[1] + math.cos(obj.yaw) * (obj.half_extents[1] + 0.6)
+    ii, jj = np.nonzero(near)
+    cx, cy = navmap.frame.x0 + (jj + 0.5) * navmap.frame.cell, navmap.frame.y0 + (ii + 0.5) * navmap.frame.cell
+    k = int(np.argmin((cx - fx) ** 2 + (cy - fy) ** 2))
+    return float(cx[k]), float(cy[k])
+
+
+def random_start(navmap: NavMap, reachable: np.ndarray, rng: np.random.Generator) -> Pose:
+    """A free cell of the main component, heading on the 30-degree lattice (axis-aligned doors
+    then lie on the lattice too)."""
+    ii, jj = np.nonzero(reachable & (navmap.clear_m > navmap.radius + 0.15))
+    if len(ii) == 0:
+        raise EpisodeSamplingError("no free start cell")
+    k = int(rng.integers(len(ii)))
+    x, y = navmap.frame.to_world(int(ii[k]), int(jj[k]))
+    return Pose(x, y, float(int(rng.integers(12)) * TURN_RAD - math.pi + TURN_RAD * 0))
+
+
+def _chain(ctx: SceneContext, navmap: NavMap, reachable, start: Pose, rng, style: str):
+    (n_lo, n_hi), (len_lo, len_hi) = STYLES[style]
+    refs = landmarks(ctx.spec)
+    views = {}
+    for oid in refs:
+        v = viewpoint(navmap, ctx.spec.object(oid), reachable)
+        if v is not None:
+            views[oid] = v
+    n = int(rng.integers(n_lo, n_hi + 1))
+    cur, cur_room, chosen, total = (start.x, start.y), navmap.room_at(start.x, start.y), [], 0.0
+    for _ in range(n):
+        field = navmap.geodesic_field(navmap.point_goal(*cur), ("point", round(cur[0], 4), round(cur[1], 4)))
+        options, weights = [], []
+        for oid in sorted(views):
+            if oid in chosen:
+                continue
+            d = navmap.distance(field, *views[oid])
+            if LEG_M[0] <= d <= LEG_M[1]:
+                options.append((oid, d))
+                weights.append(3.0 if ctx.spec.object(oid).room != cur_room else 1.0)
+        if not options:
+            return None
+        w = np.array(weights) / sum(weights)
+        oid, d = options[int(rng.choice(len(options), p=w))]
+        chosen.append(oid)
+        total += d
+        cur, cur_room = views[oid], ctx.spec.object(oid).room
+    if not len_lo <= total <= len_hi:
+        return None
+    return chosen, [views[o] for o in chosen], refs, total
+
+
+def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodiment: Embodiment,
+                 max_steps: int = 500) -> EpisodePlan:
+    """Sample and solve one VLN episode on the navmap (nothing rendered)."""
+    navmap = ctx.navmap(embodiment.radius)
+    reachable = main_component(navmap)
+    for _ in range(ATTEMPTS):
+        style = "rxr" if rng.random() < RXR_SHARE else "r2r"
+        start = random_start(navmap, reachable, rng)
+        chain = _chain(ctx, navmap, reachable, start, rng, style)
+        if chain is not None:
+            break
+    else:
+        raise EpisodeSamplingError(f"no {style} route found in scene {ctx.spec.seed}")
+    chosen, views, refs, ref_len = chain
+    waypoints = [Waypoint(x, y, 0.6, oid) for oid, (x, y) in zip(chosen, views)]
+    follower = RouteFollower(navmap, waypoints)
+    actions, poses, legs, stopped = follower.plan(start, max_steps)
+    gx, gy = views[-1]
+    final = poses[-1]
+    goal_dist = math.hypot(final.x - gx, final.y - gy)
+    success = stopped and goal_dist <= SUCCESS_M
+    path = sum(math.hypot(b.x - a.x, b.y - a.y) for a, b in zip(poses, poses[1:]))
+    geo = navmap.distance(follower.fields[-1], start.x, start.y)
+    legs_text = route.cut_legs(navmap, poses, actions, legs, [refs[o] for o in chosen], refs)
+    instr = route.describe(rng, style, legs_text)
+    eid = meta["episode_id"]
+    return EpisodePlan(
+        episode_id=eid, task=NAME, source=meta["source"], split=meta["split"], index=meta["index"],
+        scene_seed=ctx.spec.seed, embodiment=embodiment, actions=actions, poses=poses,
+        instructions=[InstructionText(f"{eid}-gen", "generated", style, instr.text, instr.mentions)],
+        goal={"type": "point", "x": round(gx, 4), "y": round(gy, 4), "success_radius_m": SUCCESS_M,
+              "landmarks": chosen, "waypoints": [[round(x, 4), round(y, 4)] for x, y in views]},
+        success=bool(success),
+        metrics={"path_length": path, "geodesic_distance": geo, "reference_path_length": ref_len,
+                 "distance_to_goal": goal_dist, "spl": (ref_len / max(path, ref_len)) if success else 0.0,
+                 "steps": len(actions), "stopped": stopped},
+        expert="route-follower", extra={"legs": legs},
+    )
+
+
+def _final_is_stop(actions) -> bool:
+    return bool(actions) and actions[-1] == Action.STOP

@@ -1,0 +1,144 @@
+"""Greedy geodesic follower: the shortest-path expert, in the scheme of habitat-sim's
+GreedyGeodesicFollower.
+
+Each step scores the primitives "k turns, then FORWARD" (k up to 180 degrees either way)
+by the geodesic distance they gain on the fast-marching field, simulated with the world's
+own `step()`, minus penalties for turning, colliding and passing close to obstacles, and
+emits the first action of the best. It STOPs inside its own small radius (0.25-0.5 m),
+never the task's success radius, so the data never teaches stopping early. Ties break
+toward fewer turns, then left.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from datagen.world.actions import Action, Pose, forward_many, step
+from datagen.world.navmap import NavMap
+
+# Primitive k: k > 0 turns left k times, k < 0 turns right; then one FORWARD.
+PRIMITIVES = (0, 1, -1, 2, -2, 3, -3, 4, -4, 5, -5, 6)
+
+
+@dataclass(frozen=True)
+class FollowerParams:
+    stop_radius_m: float = 0.35
+    turn_penalty_m: float = 0.01  # per turn: prefer fewer turns when the gain is equal
+    collision_penalty_m: float = 0.2
+    clearance_m: float = 0.1  # extra clearance beyond the robot radius below which...
+    clearance_penalty_m: float = 0.04  # ...a move is penalized, up to this much
+
+
+class GeodesicFollower:
+    """Follows one geodesic field (distance to a goal region, metres) to its goal."""
+
+    def __init__(self, navmap: NavMap, params: FollowerParams = FollowerParams()):
+        self.navmap, self.params = navmap, params
+
+    def distance(self, field: np.ndarray, pose: Pose) -> float:
+        return self.navmap.distance(field, pose[0], pose[1])
+
+    def scores(self, field: np.ndarray, pose: Pose) -> np.ndarray:
+        """Geodesic gain of every primitive from pose, less its penalties (order: PRIMITIVES)."""
+        p = self.params
+        yaws, turned = [], {0: pose}
+        for k in range(1, 7):  # the turned poses, made by the action model one turn at a time
+            turned[k], _ = step(turned[k - 1], Action.TURN_LEFT, self.navmap)
+            if k < 6:
+                turned[-k], _ = step(turned[-(k - 1)], Action.TURN_RIGHT, self.navmap)
+        yaws = np.array([turned[k][2] for k in PRIMITIVES])
+        xs, ys, hit = forward_many(pose[0], pose[1], yaws, self.navmap)
+        d = self.navmap.distances(field, xs, ys)
+        spare = self.navmap.clearance_points(xs, ys) - self.navmap.radius
+        low = np.maximum(0.0, p.clearance_m - spare) / p.clearance_m
+        turns = np.abs(np.array(PRIMITIVES))
+        out = (self.distance(field, pose) - d - p.turn_penalty_m * turns - p.collision_penalty_m * hit
+               - p.clearance_penalty_m * low)
+        return np.where(np.isfinite(d), out, -np.inf)
+
+    def best_primitive(self, field: np.ndarray, pose: Pose) -> int:
+        return PRIMITIVES[int(np.argmax(self.scores(field, pose)))]  # first max: fewer turns, left first
+
+    def act(self, field: np.ndarray, pose: Pose, stop_radius_m: float | None = None) -> Action:
+        """The next action toward the field's goal: STOP inside the stop radius."""
+        radius = self.params.stop_radius_m if stop_radius_m is None else stop_radius_m
+        if self.distance(field, pose) <= radius:
+            return Action.STOP
+        k = self.best_primitive(field, pose)
+        if k == 0:
+            return Action.FORWARD
+        return Action.TURN_LEFT if k > 0 else Action.TURN_RIGHT
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    """A point the route must pass: reached within `reach_m` (the last one: STOP there)."""
+
+    x: float
+    y: float
+    reach_m: float = 0.6
+    label: str = ""
+
+
+class RouteFollower:
+    """Reaches each waypoint in turn (no STOP on the way) and STOPs at the last.
+
+    `plan(start, max_steps)` runs the whole route on the navmap and returns the actions
+    and poses; it renders nothing. `next_actions(pose, leg, n)` is the relabeler's view:
+    the expert's next n actions from any state, toward the first waypoint not yet reached.
+    """
+
+    def __init__(self, navmap: NavMap, waypoints: list[Waypoint], params: FollowerParams = FollowerParams()):
+        if not waypoints:
+            raise ValueError("a route needs at least one waypoint")
+        self.navmap, self.waypoints = navmap, waypoints
+        self.follower = GeodesicFollower(navmap, params)
+        self.fields = [navmap.geodesic_field(navmap.point_goal(w.x, w.y), ("point", round(w.x, 4), round(w.y, 4)))
+                       for w in waypoints]
+
+    def leg_after(self, pose: Pose, leg: int) -> int:
+        """Advance past every waypoint (but the last) that the pose has reached."""
+        while leg < len(self.waypoints) - 1 and self.follower.distance(self.fields[leg], pose) <= self.waypoints[leg].reach_m:
+            leg += 1
+        return leg
+
+    def act(self, pose: Pose, leg: int) -> tuple[Action, int]:
+        leg = self.leg_after(pose, leg)
+        if leg == len(self.waypoints) - 1:
+            return self.follower.act(self.fields[leg], pose), leg
+        action = self.follower.act(self.fields[leg], pose, stop_radius_m=-1.0)
+        return action, leg
+
+    def plan(self, start: Pose, max_steps: int = 500) -> tuple[list[int], list[Pose], list[int], bool]:
+        """(actions, poses before each action, leg index at each step, stopped)."""
+        actions, poses, legs = [], [], []
+        pose, leg = start, 0
+        seen: dict[tuple, int] = {}
+        for _ in range(max_steps):
+            action, leg = self.act(pose, leg)
+            actions.append(int(action))
+            poses.append(pose)
+            legs.append(leg)
+            if action == Action.STOP:
+                return actions, poses, legs, True
+            state = (round(pose[0], 3), round(pose[1], 3), round(pose[2], 3), leg)
+            seen[state] = seen.get(state, 0) + 1
+            if seen[state] > 2:  # a loop: the greedy expert is stuck
+                break
+            pose, _ = step(pose, action, self.navmap)
+        return actions, poses, legs, False
+
+    def next_actions(self, pose: Pose, leg: int, n: int = 4) -> list[int]:
+        """The expert's next n actions from `pose` (padded with STOP after STOP)."""
+        out = []
+        for _ in range(n):
+            if out and out[-1] == Action.STOP:
+                out.append(int(Action.STOP))
+                continue
+            action, leg = self.act(pose, leg)
+            out.append(int(action))
+            pose, _ = step(pose, action, self.navmap)
+        return out
