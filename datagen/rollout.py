@@ -8,6 +8,7 @@ samples reference them by (episode_id, step) and carry no pixels.
 from __future__ import annotations
 
 import json
+from concurrent.futures import Executor
 from dataclasses import dataclass
 
 import cv2
@@ -33,11 +34,18 @@ def encode_jpeg(rgb: np.ndarray, quality: int) -> bytes:
     return buf.tobytes()
 
 
-def render(sim: Sim, plan: EpisodePlan, jpeg_quality: int = 90) -> Trajectory:
-    """Render the frame of every step of a planned episode."""
+def render(sim: Sim, plan: EpisodePlan, jpeg_quality: int = 90, encoder: Executor | None = None) -> Trajectory:
+    """Render the frame of every step of a planned episode.
+
+    With an `encoder` (a thread pool), JPEG encoding of frame t runs while frame t + 1
+    renders: both release the GIL.
+    """
     sim.set_fov(plan.embodiment.hfov_deg)
     h = plan.embodiment.camera_height
-    return Trajectory(plan, [encode_jpeg(sim.render(pose, h), jpeg_quality) for pose in plan.poses])
+    if encoder is None:
+        return Trajectory(plan, [encode_jpeg(sim.render(pose, h), jpeg_quality) for pose in plan.poses])
+    futures = [encoder.submit(encode_jpeg, sim.render(pose, h), jpeg_quality) for pose in plan.poses]
+    return Trajectory(plan, [f.result() for f in futures])
 
 
 def sample_rows(plan: EpisodePlan) -> dict:

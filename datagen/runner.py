@@ -25,7 +25,7 @@ import queue
 import shutil
 import sys
 import time
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -56,8 +56,11 @@ def shard_name(config: RolloutConfig, shard: int) -> layout.ShardName:
     return layout.ShardName(config.task, config.source, config.split, config.config_hash, shard)
 
 
-def plan_one(config: RolloutConfig, ctx, index: int):
-    """Plan episode `index` on its scene; None (with a reason) if it cannot be made."""
+def plan_one(config: RolloutConfig, ctx, index: int, keep_failures: bool = False):
+    """Plan episode `index` on its scene; None (with a reason) if it cannot be made.
+
+    An episode whose expert fails is dropped (None, "expert_failed") unless `keep_failures`,
+    which benchmarks use to measure the expert."""
     from datagen.tasks import get_task
     from datagen.world.sim import Embodiment
 
@@ -72,7 +75,7 @@ def plan_one(config: RolloutConfig, ctx, index: int):
             plan = task.plan_episode(ctx, rng, meta, emb, config.max_steps)
         except EpisodeSamplingError:
             continue
-        return (plan, None) if plan.success else (None, "expert_failed")
+        return (plan, None) if plan.success or keep_failures else (None, "expert_failed")
     return None, "unsampled"
 
 
@@ -80,9 +83,7 @@ def plan_one(config: RolloutConfig, ctx, index: int):
 def run_shard(config: RolloutConfig, shard: int, root: Path, progress=None) -> dict:
     """Write shard `shard` of `config` under `root` and return its manifest."""
     from datagen import rollout
-    from datagen.episode import SceneContext
     from datagen.store.parquet_sink import ShardWriter
-    from datagen.world import scenegen
     from datagen.world.sim import Sim
 
     name = shard_name(config, shard)
@@ -92,30 +93,112 @@ def run_shard(config: RolloutConfig, shard: int, root: Path, progress=None) -> d
               "source": config.source, "split": config.split, "shard_index": shard,
               "episodes_range": [episodes.start, episodes.stop], "seed": config.seed, "renderer": renderer_stack()}
     scenes = []
-    with ShardWriter(root, name, header) as writer:
-        ctx = sim = None
-        current = None
-        for index in episodes:
-            seed = scene_seed(config, index)
-            if seed != current:
-                if sim is not None:
-                    sim.close()
-                ctx = SceneContext.build(scenegen.generate(seed, max_radius=max(0.3, config.radius_m[1])))
-                sim, current = Sim(ctx.spec, config.width, config.height, config.hfov_deg), seed
-                scenes.append(seed)
-            plan, why = plan_one(config, ctx, index)
+    with ShardWriter(root, name, header) as writer, ThreadPoolExecutor(1) as encoder:
+        sim = None
+        for spec, plan, why in _planned(config, episodes):
             if plan is None:
                 dropped[why] += 1
                 if progress:
                     progress(1, 0)
                 continue
-            traj = rollout.render(sim, plan, config.jpeg_quality)
+            if sim is None or sim.spec is not spec:
+                if sim is not None:
+                    sim.close()
+                sim = Sim(spec, config.width, config.height, config.hfov_deg)
+                scenes.append(spec.seed)
+            traj = rollout.render(sim, plan, config.jpeg_quality, encoder)
             writer.add_episode(*rollout.episode_rows(traj))
             if progress:
                 progress(1, len(traj.jpegs))
         if sim is not None:
             sim.close()
         return writer.finish({"dropped": dropped, "scenes": scenes})
+
+
+def _planned(config: RolloutConfig, episodes: range):
+    """(scene spec, plan or None, reason) for each episode, planned in a helper process.
+
+    Planning (numpy and Python) and rendering (MuJoCo and llvmpipe) then run side by side
+    on their own cores; a thread would fight the renderer for the GIL. Results do not
+    depend on where planning runs: each episode's randomness is its own.
+    """
+    from datagen.world import scenegen
+
+    planner = _Planner.get()
+    specs: dict[int, object] = {}
+    try:
+        for seed, plan, why in planner.plan(config, episodes):
+            if seed not in specs:  # the renderer's copy of the scene: same seed, same spec
+                specs.clear()
+                specs[seed] = scenegen.generate(seed, max_radius=max(0.3, config.radius_m[1]))
+            yield specs[seed], plan, why
+    except BaseException:
+        _Planner.close()  # it may hold work for episodes nobody will read
+        raise
+
+
+class _Planner:
+    """One daemon helper process per rendering process; it plans episodes in order."""
+
+    _current: "_Planner | None" = None
+
+    def __init__(self):
+        ctx = mp.get_context("spawn")
+        self.inbox, self.outbox = ctx.Queue(), ctx.Queue()
+        self.proc = ctx.Process(target=_planner_main, args=(self.inbox, self.outbox), daemon=True, name="planner")
+        self.proc.start()
+
+    @classmethod
+    def get(cls) -> "_Planner":
+        if cls._current is None or not cls._current.proc.is_alive():
+            cls._current = cls()
+        return cls._current
+
+    @classmethod
+    def close(cls) -> None:
+        p, cls._current = cls._current, None
+        if p is not None:
+            p.inbox.put(None)
+            p.proc.join(timeout=5)
+            if p.proc.is_alive():
+                p.proc.terminate()
+
+    def plan(self, config: RolloutConfig, episodes: range):
+        for index in episodes:
+            self.inbox.put((config, index))
+        for _ in episodes:
+            while True:
+                try:
+                    item = self.outbox.get(timeout=1.0)
+                    break
+                except queue.Empty:
+                    if not self.proc.is_alive():
+                        raise RuntimeError(f"the planner process died (exit code {self.proc.exitcode})") from None
+            if isinstance(item, BaseException):
+                raise item
+            yield item
+
+
+def close_planner() -> None:
+    _Planner.close()
+
+
+def _planner_main(inbox, outbox) -> None:
+    """The planner process: keeps the current scene's context between episodes."""
+    from datagen.episode import SceneContext
+    from datagen.world import scenegen
+
+    scene: dict = {}
+    while (job := inbox.get()) is not None:
+        config, index = job
+        try:
+            seed = scene_seed(config, index)
+            if scene.get("seed") != seed:
+                scene = {"seed": seed, "ctx": SceneContext.build(
+                    scenegen.generate(seed, max_radius=max(0.3, config.radius_m[1])))}
+            outbox.put((seed, *plan_one(config, scene["ctx"], index)))
+        except Exception as e:  # handed to the renderer, raised there
+            outbox.put(e)
 
 
 def renderer_stack() -> dict:
@@ -232,6 +315,7 @@ def run(config: RolloutConfig, shards: int, root: Path, workers: int = 1, resume
                 manifests = _run_pool(config, todo, root, workers, tick)
         finally:
             bar.close()
+            close_planner()
     totals = {"episodes": 0, "frames": 0, "samples": 0}
     dropped = {"expert_failed": 0, "unsampled": 0}
     for m in manifests:
@@ -302,12 +386,16 @@ def _init_worker(q) -> None:
     os.environ.setdefault("MUJOCO_GL", "egl")
 
 
+
 def _worker_tick(episodes: int, frames: int) -> None:
     _QUEUE.put((episodes, frames))
 
 
 def _worker_shard(config: RolloutConfig, shard: int, root: str) -> dict:
     return run_shard(config, shard, Path(root), _worker_tick)
+
+
+
 
 
 def _run_pool(config, todo, root: Path, workers: int, tick) -> list[dict]:

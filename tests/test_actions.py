@@ -98,3 +98,17 @@ def test_reachable_component(navmaps7):
     nm = navmaps7[0.3]
     labels = components(nm.free)
     assert labels.max() >= 1
+
+
+def test_scalar_and_vector_geodesic_lookups_agree(navmaps7):
+    nm = navmaps7[0.2]
+    ii, jj = np.nonzero(nm.free)
+    x, y = nm.frame.to_world(ii[0], jj[0])
+    field = nm.geodesic_field(nm.point_goal(x, y), ("test", x, y))
+    rng = make_rng("agree", 0)
+    xs = rng.uniform(nm.frame.x0, nm.frame.x0 + nm.frame.shape[1] * nm.frame.cell, 500)
+    ys = rng.uniform(nm.frame.y0, nm.frame.y0 + nm.frame.shape[0] * nm.frame.cell, 500)
+    vec = nm.distances(field, xs, ys)
+    for k in range(500):
+        a, b = nm.distance(field, xs[k], ys[k]), vec[k]
+        assert a == b or (math.isinf(a) and math.isinf(b))

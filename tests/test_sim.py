@@ -120,3 +120,18 @@ def test_cli_bad_input_one_line_exit_2(argv, needle, capsys, tmp_path, monkeypat
     err = capsys.readouterr().err.strip()
     assert needle in err and len(err.splitlines()) == 1
     assert not (tmp_path / "x").exists()
+
+
+def test_same_pixels_as_mujoco_renderer(sims, navmaps7):
+    """Sim draws through one shared GL context; the pixels equal mujoco.Renderer's."""
+    import mujoco
+
+    _, plain = sims
+    bare = mujoco.Renderer(plain.model, 96, 96)
+    try:
+        for pose in random_poses(navmaps7[0.2], 5, ("bare", 3)):
+            ours = plain.render(pose, 1.0)
+            bare.update_scene(plain.data, camera=plain.camera_id)
+            assert np.array_equal(ours, bare.render())
+    finally:
+        bare.close()

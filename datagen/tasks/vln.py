@@ -75,10 +75,10 @@ def _chain(ctx: SceneContext, navmap: NavMap, reachable, start: Pose, rng, style
     for _ in range(n):
         field = navmap.geodesic_field(navmap.point_goal(*cur), ("point", round(cur[0], 4), round(cur[1], 4)))
         options, weights = [], []
-        for oid in sorted(views):
-            if oid in chosen:
-                continue
-            d = navmap.distance(field, *views[oid])
+        ids = [o for o in sorted(views) if o not in chosen]
+        dists = navmap.distances(field, np.array([views[o][0] for o in ids]), np.array([views[o][1] for o in ids]))
+        for oid, d in zip(ids, dists):
+            d = float(d)
             if LEG_M[0] <= d <= LEG_M[1]:
                 options.append((oid, d))
                 weights.append(3.0 if ctx.spec.object(oid).room != cur_room else 1.0)

@@ -282,24 +282,40 @@ class NavMap:
         return mask
 
     def distances(self, field_m: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
-        """`distance` at many points."""
-        return np.array([self.distance(field_m, float(x), float(y)) for x, y in zip(xs, ys)])
+        """Bilinear geodesic distance at many points; a point whose 2x2 neighbourhood holds
+        a blocked cell takes its own cell's value."""
+        fr = self.frame
+        xs, ys = np.asarray(xs, np.float64), np.asarray(ys, np.float64)
+        i = np.floor((ys - fr.y0) / fr.cell).astype(np.int64)
+        j = np.floor((xs - fr.x0) / fr.cell).astype(np.int64)
+        inside = (i >= 0) & (i < fr.shape[0]) & (j >= 0) & (j < fr.shape[1])
+        here = np.full(xs.shape, np.inf)
+        here[inside] = field_m[i[inside], j[inside]]
+        fx, fy = (xs - fr.x0) / fr.cell - 0.5, (ys - fr.y0) / fr.cell - 0.5
+        j0, i0 = np.floor(fx).astype(np.int64), np.floor(fy).astype(np.int64)
+        ok = inside & (i0 >= 0) & (i0 < fr.shape[0] - 1) & (j0 >= 0) & (j0 < fr.shape[1] - 1)
+        i0c, j0c = np.clip(i0, 0, fr.shape[0] - 2), np.clip(j0, 0, fr.shape[1] - 2)
+        b00, b01 = field_m[i0c, j0c], field_m[i0c, j0c + 1]
+        b10, b11 = field_m[i0c + 1, j0c], field_m[i0c + 1, j0c + 1]
+        ok &= np.isfinite(b00) & np.isfinite(b01) & np.isfinite(b10) & np.isfinite(b11)
+        tx, ty = fx - j0, fy - i0
+        with np.errstate(invalid="ignore"):
+            value = (b00 * (1 - tx) + b01 * tx) * (1 - ty) + (b10 * (1 - tx) + b11 * tx) * ty
+        return np.where(ok, value, here)
 
     def distance(self, field_m: np.ndarray, x: float, y: float) -> float:
-        """Bilinear geodesic distance at a point; falls back to the cell value near obstacles."""
-        fx = (x - self.frame.x0) / self.frame.cell - 0.5
-        fy = (y - self.frame.y0) / self.frame.cell - 0.5
-        j0, i0 = int(math.floor(fx)), int(math.floor(fy))
-        i, j = self.frame.to_cell(x, y)
-        if not self.frame.inside(i, j):
+        """`distances` at one point, in plain floats (the same operations in the same order)."""
+        fr = self.frame
+        i, j = math.floor((y - fr.y0) / fr.cell), math.floor((x - fr.x0) / fr.cell)
+        if not (0 <= i < fr.shape[0] and 0 <= j < fr.shape[1]):
             return math.inf
-        here = float(field_m[i, j])
-        if not (0 <= i0 < self.frame.shape[0] - 1 and 0 <= j0 < self.frame.shape[1] - 1):
-            return here
-        block = field_m[i0:i0 + 2, j0:j0 + 2]
-        if not np.isfinite(block).all():
-            return here
+        fx, fy = (x - fr.x0) / fr.cell - 0.5, (y - fr.y0) / fr.cell - 0.5
+        j0, i0 = math.floor(fx), math.floor(fy)
+        if not (0 <= i0 < fr.shape[0] - 1 and 0 <= j0 < fr.shape[1] - 1):
+            return float(field_m[i, j])
+        b00, b01 = float(field_m[i0, j0]), float(field_m[i0, j0 + 1])
+        b10, b11 = float(field_m[i0 + 1, j0]), float(field_m[i0 + 1, j0 + 1])
+        if not (math.isfinite(b00) and math.isfinite(b01) and math.isfinite(b10) and math.isfinite(b11)):
+            return float(field_m[i, j])
         tx, ty = fx - j0, fy - i0
-        top = block[0, 0] * (1 - tx) + block[0, 1] * tx
-        bot = block[1, 0] * (1 - tx) + block[1, 1] * tx
-        return float(top * (1 - ty) + bot * ty)
+        return (b00 * (1 - tx) + b01 * tx) * (1 - ty) + (b10 * (1 - tx) + b11 * tx) * ty

@@ -66,6 +66,24 @@ def check_resolution(width: int, height: int) -> None:
                           f"height 16-{mjcf.OFFSCREEN_MAX[1]}")
 
 
+_GL = None
+
+
+def make_gl_current():
+    """One headless OpenGL context per process, shared by every scene's Sim.
+
+    `mujoco.Renderer` makes a new context per model, and llvmpipe then pays ~0.1 s of
+    first-use setup per scene; with one context a new scene's MjrContext costs ~10 ms.
+    """
+    global _GL
+    if _GL is None:
+        from mujoco import gl_context
+
+        _GL = gl_context.GLContext(*mjcf.OFFSCREEN_MAX)
+    _GL.make_current()
+    return _GL
+
+
 class Sim:
     """A scene compiled once; render egocentric frames for any pose and embodiment.
 
@@ -87,7 +105,14 @@ class Sim:
         self.camera_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, mjcf.CAMERA)
         self.mocap_id = int(self.model.body_mocapid[mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, mjcf.AGENT_BODY)])
         self.set_fov(hfov_deg)
-        self.renderer = mujoco.Renderer(self.model, self.height, self.width)
+        make_gl_current()
+        self._context = mujoco.MjrContext(self.model, mujoco.mjtFontScale.mjFONTSCALE_50)
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._context)
+        self._scene = mujoco.MjvScene(self.model, maxgeom=self.model.ngeom + 100)
+        self._rect = mujoco.MjrRect(0, 0, self.width, self.height)
+        self._camera = mujoco.MjvCamera()
+        self._camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
+        self._camera.fixedcamid = self.camera_id
         self.option = mujoco.MjvOption()
         for g in range(len(self.option.geomgroup)):
             self.option.geomgroup[g] = 0 if g == HIDDEN_GROUP else 1
@@ -133,11 +158,19 @@ class Sim:
         self.place_agent(pose, camera_height)
         if self.cull:
             self.model.geom_group[:] = np.where(self.visible(pose), self._group, HIDDEN_GROUP)
-        self.renderer.update_scene(self.data, camera=self.camera_id, scene_option=self.option)
-        return self.renderer.render()
+        mujoco.mjv_updateScene(self.model, self.data, self.option, None, self._camera, mujoco.mjtCatBit.mjCAT_ALL,
+                               self._scene)
+        make_gl_current()  # another renderer in this process may have made its own context current
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._context)  # Sims share one GL context
+        mujoco.mjr_render(self._rect, self._scene, self._context)
+        out = np.empty((self.height, self.width, 3), np.uint8)
+        mujoco.mjr_readPixels(out, None, self._rect, self._context)
+        return np.ascontiguousarray(out[::-1])  # OpenGL rows run bottom-up
 
     def close(self) -> None:
-        self.renderer.close()
+        if self._context is not None:
+            self._context.free()
+            self._context = None
 
     def __enter__(self) -> "Sim":
         return self
@@ -237,14 +270,12 @@ class _Portals:
 
 def _planes_through(eye: np.ndarray, opening: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The four planes through the eye and the edges of a doorway's opening, facing inward."""
-    centre = opening.mean(axis=0)
-    normals = []
-    for k in range(4):
-        n = np.cross(opening[k] - eye, opening[(k + 1) % 4] - eye)
-        if n @ (centre - eye) < 0:
-            n = -n
-        normals.append(n)
-    normals = np.array(normals).T
+    a = opening - eye  # (4, 3) rays to the corners
+    b = np.roll(a, -1, axis=0)
+    normals = np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                        a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
+    inward = normals @ (opening.mean(axis=0) - eye)
+    normals = np.where(inward[:, None] < 0, -normals, normals).T
     return normals, eye @ normals
 
 
