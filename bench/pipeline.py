@@ -72,7 +72,7 @@ def storage(root: Path) -> tuple[float, float]:
 
 def expert_quality(n: int) -> dict:
     config = RolloutConfig(split="val")
-    ctxs, sr, spl, fd, dropped = {}, [], [], [], 0
+    ctxs, sr, spl, fd, dropped, spl_geo = {}, [], [], [], 0, []
     for i in range(n):
         seed = runner.scene_seed(config, i)
         if seed not in ctxs:
@@ -83,15 +83,18 @@ def expert_quality(n: int) -> dict:
             continue
         sr.append(plan.success)
         spl.append(plan.metrics["spl"])
+        m = plan.metrics  # SPL against the straight start-to-goal geodesic, ignoring the landmarks
+        spl_geo.append(plan.success * m["geodesic_distance"] / max(m["path_length"], m["geodesic_distance"]))
         fd.append(plan.metrics["distance_to_goal"])
     return {"episodes": len(sr), "unsampled": dropped, "SR": float(np.mean(sr)), "SPL": float(np.mean(spl)),
+            "SPL_vs_start_goal_geodesic": float(np.mean(spl_geo)),
             "final_distance_m": float(np.mean(fd))}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--size", type=int, default=224)
-    ap.add_argument("--shards", type=int, default=4)
+    ap.add_argument("--shards", type=int, default=8)
     ap.add_argument("--episodes-per-shard", type=int, default=8)
     ap.add_argument("--expert-episodes", type=int, default=100)
     args = ap.parse_args()

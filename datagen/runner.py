@@ -122,16 +122,12 @@ def _planned(config: RolloutConfig, episodes: range):
     on their own cores; a thread would fight the renderer for the GIL. Results do not
     depend on where planning runs: each episode's randomness is its own.
     """
-    from datagen.world import scenegen
-
     planner = _Planner.get()
-    specs: dict[int, object] = {}
+    spec = None
     try:
-        for seed, plan, why in planner.plan(config, episodes):
-            if seed not in specs:  # the renderer's copy of the scene: same seed, same spec
-                specs.clear()
-                specs[seed] = scenegen.generate(seed, max_radius=max(0.3, config.radius_m[1]))
-            yield specs[seed], plan, why
+        for new_spec, plan, why in planner.plan(config, episodes):
+            spec = new_spec or spec  # the planner sends a scene once, with its first episode
+            yield spec, plan, why
     except BaseException:
         _Planner.close()  # it may hold work for episodes nobody will read
         raise
@@ -165,7 +161,7 @@ class _Planner:
 
     def plan(self, config: RolloutConfig, episodes: range):
         for index in episodes:
-            self.inbox.put((config, index))
+            self.inbox.put((config, index, index == episodes.start))
         for _ in episodes:
             while True:
                 try:
@@ -190,13 +186,15 @@ def _planner_main(inbox, outbox) -> None:
 
     scene: dict = {}
     while (job := inbox.get()) is not None:
-        config, index = job
+        config, index, first = job
         try:
-            seed = scene_seed(config, index)
-            if scene.get("seed") != seed:
-                scene = {"seed": seed, "ctx": SceneContext.build(
-                    scenegen.generate(seed, max_radius=max(0.3, config.radius_m[1])))}
-            outbox.put((seed, *plan_one(config, scene["ctx"], index)))
+            seed, key = scene_seed(config, index), (scene_seed(config, index), config.radius_m[1])
+            changed = scene.get("key") != key
+            if changed:
+                spec = scenegen.generate(seed, max_radius=max(0.3, config.radius_m[1]))
+                scene = {"key": key, "ctx": SceneContext.build(spec)}
+            send = scene["ctx"].spec if changed or first else None
+            outbox.put((send, *plan_one(config, scene["ctx"], index)))
         except Exception as e:  # handed to the renderer, raised there
             outbox.put(e)
 

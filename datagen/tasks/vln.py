@@ -25,9 +25,10 @@ from experts.geodesic import RouteFollower, Waypoint
 
 NAME = "vln"
 SUCCESS_M = 3.0
-STYLES = {"r2r": ((2, 3), (5.0, 20.0)), "rxr": ((3, 5), (12.0, 40.0))}
+STYLES = {"r2r": ((2, 3), (5.0, 20.0)), "rxr": ((3, 5), (10.0, 40.0))}
 RXR_SHARE = 0.3
 LEG_M = (1.5, 9.0)
+OUTWARD_M = 1.0  # each landmark at least this much farther (geodesically) from the start than the last
 VIEW_M = 1.0  # a viewpoint is within this of the landmark's footprint
 ATTEMPTS = 30
 
@@ -72,13 +73,19 @@ def _chain(ctx: SceneContext, navmap: NavMap, reachable, start: Pose, rng, style
             views[oid] = v
     n = int(rng.integers(n_lo, n_hi + 1))
     cur, cur_room, chosen, total = (start.x, start.y), navmap.room_at(start.x, start.y), [], 0.0
+    ids_all = sorted(views)
+    vx, vy = np.array([views[o][0] for o in ids_all]), np.array([views[o][1] for o in ids_all])
+    from_start, progress = None, 0.0
     for _ in range(n):
         field = navmap.geodesic_field(navmap.point_goal(*cur), ("point", round(cur[0], 4), round(cur[1], 4)))
+        dists = navmap.distances(field, vx, vy)
+        if from_start is None:
+            from_start = dists  # routes lead away from the start, as R2R paths do, never back
         options, weights = [], []
-        ids = [o for o in sorted(views) if o not in chosen]
-        dists = navmap.distances(field, np.array([views[o][0] for o in ids]), np.array([views[o][1] for o in ids]))
-        for oid, d in zip(ids, dists):
-            d = float(d)
+        for k, oid in enumerate(ids_all):
+            d = float(dists[k])
+            if oid in chosen or from_start[k] < progress + OUTWARD_M:
+                continue
             if LEG_M[0] <= d <= LEG_M[1]:
                 options.append((oid, d))
                 weights.append(3.0 if ctx.spec.object(oid).room != cur_room else 1.0)
@@ -86,6 +93,7 @@ def _chain(ctx: SceneContext, navmap: NavMap, reachable, start: Pose, rng, style
             return None
         w = np.array(weights) / sum(weights)
         oid, d = options[int(rng.choice(len(options), p=w))]
+        progress = float(from_start[ids_all.index(oid)])
         chosen.append(oid)
         total += d
         cur, cur_room = views[oid], ctx.spec.object(oid).room
@@ -99,14 +107,15 @@ def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodi
     """Sample and solve one VLN episode on the navmap (nothing rendered)."""
     navmap = ctx.navmap(embodiment.radius)
     reachable = main_component(navmap)
-    for _ in range(ATTEMPTS):
-        style = "rxr" if rng.random() < RXR_SHARE else "r2r"
+    wanted = "rxr" if rng.random() < RXR_SHARE else "r2r"
+    for attempt in range(ATTEMPTS):
+        style = wanted if attempt < ATTEMPTS - 5 else "r2r"  # a small apartment may hold no RxR route
         start = random_start(navmap, reachable, rng)
         chain = _chain(ctx, navmap, reachable, start, rng, style)
         if chain is not None:
             break
     else:
-        raise EpisodeSamplingError(f"no {style} route found in scene {ctx.spec.seed}")
+        raise EpisodeSamplingError(f"no route found in scene {ctx.spec.seed}")
     chosen, views, refs, ref_len = chain
     waypoints = [Waypoint(x, y, 0.6, oid) for oid, (x, y) in zip(chosen, views)]
     follower = RouteFollower(navmap, waypoints)
