@@ -129,9 +129,11 @@ def _run_rollout(args) -> int:
     if any(report.dropped.values()):
         print(f"  dropped episodes: {report.dropped}")
     print(f"  shards: {args.out / 'shards'}; dataset manifest: {args.out / 'manifest.json'}")
-    print(f"  look at it: python -c \"import pyarrow.parquet as pq; "
-          f"print(pq.read_table('{args.out}/shards/{(report.written or report.skipped)[0]}/samples.parquet')"
-          f".to_pandas().head())\"" if (report.written or report.skipped) else "")
+    shards = report.written or report.skipped
+    if shards:
+        print(f"  look at it: python -c \"import pyarrow.parquet as pq; print(pq.read_table("
+              f"'{args.out}/shards/{shards[0]}/samples.parquet', columns=['sample_id', 'instruction', 'actions'])"
+              f".slice(0, 3).to_pylist())\"")
     return 0
 
 
