@@ -137,12 +137,53 @@ def _run_rollout(args) -> int:
     return 0
 
 
+# -- datagen validate / view -------------------------------------------------------------
+def _add_validate(sub) -> None:
+    p = sub.add_parser("validate", help="check every shard of a dataset: manifests, sha256s, rows, frames, JPEGs",
+                       description="Check every shard: manifest, schema version, file sizes and sha256, row counts, "
+                                   "that every sample points at frames that exist and that every JPEG decodes. "
+                                   "Exits 1 and names the shard, file and fault on any problem.")
+    p.add_argument("dir", nargs="?", type=Path, default=Path("data"), help="dataset root (default ./data)")
+    p.add_argument("--no-decode", action="store_true", help="skip decoding every JPEG (faster)")
+    p.set_defaults(run=_run_validate)
+
+
+def _run_validate(args) -> int:
+    from datagen.store.validate import validate
+
+    report = validate(args.dir, decode=not args.no_decode)
+    for fault in report.faults:
+        print(f"FAULT {fault}")
+    verdict = "ok" if report.ok else f"{len(report.faults)} fault(s)"
+    print(f"{args.dir}: {report.shards} shards, {report.episodes} episodes, {report.frames} frames, "
+          f"{report.samples} samples: {verdict}")
+    return 0 if report.ok else 1
+
+
+def _add_view(sub) -> None:
+    p = sub.add_parser("view", help="write one episode as an mp4 with its instruction and actions drawn on it")
+    p.add_argument("dir", nargs="?", type=Path, default=Path("data"), help="dataset root (default ./data)")
+    p.add_argument("--episode", required=True, help="episode id (see episodes.parquet)")
+    p.add_argument("--out", type=Path, required=True, help="output .mp4")
+    p.add_argument("--fps", type=_pos_int, default=4)
+    p.set_defaults(run=_run_view)
+
+
+def _run_view(args) -> int:
+    from datagen.view import write_episode_video
+
+    print(f"wrote {write_episode_video(args.dir, args.episode, args.out, args.fps)}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="datagen", description="Dataset factory for video vision-language-action navigation "
                                                  "models (Uni-NaVid style) on MuJoCo.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     _add_scenes(sub)
     _add_rollout(sub)
+    _add_validate(sub)
+    _add_view(sub)
     return parser
 
 

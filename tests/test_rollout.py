@@ -18,19 +18,7 @@ from datagen.config import RolloutConfig
 from datagen.store import layout
 from tests.helpers import read_all, same_data
 
-SMALL = ["--task", "vln", "--width", "64", "--height", "48", "--quiet", "--episodes-per-scene", "4"]
-
-
-def rollout(out: Path, *extra: str) -> int:
-    return cli.main(["rollout", "--out", str(out), *SMALL, *extra])
-
-
-@pytest.fixture(scope="session")
-def reference(tmp_path_factory):
-    """2 shards x 2 episodes, one worker: the dataset other runs are compared with."""
-    out = tmp_path_factory.mktemp("ref")
-    assert rollout(out, "--shards", "2", "--episodes-per-shard", "2", "--workers", "1") == 0
-    return out
+from tests.conftest import SMALL, rollout
 
 
 def test_shards_have_every_file_and_manifest(reference):

@@ -2,3 +2,7 @@
 
 `store` takes plain records (dataclasses, dicts, Arrow tables), never a simulator.
 """
+
+from datagen.store.reader import Dataset, open_dataset  # noqa: E402
+
+__all__ = ["Dataset", "open_dataset"]

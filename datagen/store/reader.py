@@ -1,0 +1,197 @@
+"""The dataset reader for training: iterate episodes (each episode's frames decoded once, all
+its samples yielded with their video), fetch one sample by id, filter by task/split/source.
+
+    ds = open_dataset("data")
+    for episode in ds.episodes(task="vln"):
+        for sample in episode.samples:
+            sample.video        # uint8 (T - S + 1, H, W, 3), a view into the decoded episode
+            sample.actions      # [a_T, a_T+1, a_T+2, a_T+3] or None for an answer sample
+
+Only the columns a call needs are read, and frames come one row group (one episode) at a
+time, so memory holds one episode of pixels. Damaged files raise `StoreError` naming them.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterator
+
+import cv2
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from datagen.errors import StoreError
+from datagen.store import layout
+
+SAMPLE_COLUMNS = ["sample_id", "episode_id", "kind", "start_step", "step", "instruction_id", "instruction",
+                  "actions", "answer"]
+
+
+@dataclass
+class Sample:
+    sample_id: str
+    episode_id: str
+    kind: str
+    start_step: int
+    step: int
+    instruction_id: str
+    instruction: str
+    actions: list[int] | None
+    answer: str | None
+    video: np.ndarray  # (step - start_step + 1, H, W, 3) uint8
+
+
+@dataclass
+class Episode:
+    info: dict  # the episodes.parquet row
+    frames: np.ndarray  # (num_frames, H, W, 3) uint8, decoded once
+    samples: list[Sample]
+
+    @property
+    def episode_id(self) -> str:
+        return self.info["episode_id"]
+
+
+@dataclass(frozen=True)
+class Shard:
+    path: Path
+    manifest: dict
+
+    @property
+    def name(self) -> str:
+        return self.path.name
+
+
+def decode_jpeg(data: bytes, where: str) -> np.ndarray:
+    img = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)
+    if img is None:
+        raise StoreError(f"{where}: a frame is not a decodable JPEG; run `datagen validate` on the dataset")
+    return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
+
+
+def _read(path: Path, columns=None, filters=None) -> pa.Table:
+    try:
+        return pq.read_table(path, columns=columns, filters=filters)
+    except (OSError, pa.ArrowException) as e:
+        raise StoreError(f"{path}: cannot be read ({str(e).splitlines()[0]}); run `datagen validate`") from None
+
+
+class Dataset:
+    """A dataset root: every finished shard (one with a manifest) under `root/shards`."""
+
+    def __init__(self, root: str | Path):
+        self.root = Path(root)
+        d = layout.shards_dir(self.root)
+        if not d.is_dir():
+            raise StoreError(f"{self.root} holds no dataset (no shards/ directory); make one with `datagen rollout`")
+        shards = []
+        for path in sorted(d.iterdir()):
+            if path.name.startswith(layout.TMP_PREFIX) or not path.is_dir():
+                continue
+            try:
+                manifest = json.loads((path / layout.SHARD_MANIFEST).read_text())
+            except (OSError, ValueError):
+                continue  # a shard without a valid manifest does not exist
+            shards.append(Shard(path, manifest))
+        self._shards = shards
+        self._index: dict[str, tuple[Shard, int]] | None = None
+
+    def shards(self, task: str | None = None, split: str | None = None, source: str | None = None) -> list[Shard]:
+        return [s for s in self._shards if (task is None or s.manifest.get("task") == task)
+                and (split is None or s.manifest.get("split") == split)
+                and (source is None or s.manifest.get("source") == source)]
+
+    def __len__(self) -> int:
+        return sum(s.manifest["counts"]["samples"] for s in self._shards)
+
+    @property
+    def num_episodes(self) -> int:
+        return sum(s.manifest["counts"]["episodes"] for s in self._shards)
+
+    # -- iteration ---------------------------------------------------------------------------
+    def episodes(self, task: str | None = None, split: str | None = None, source: str | None = None,
+                 kinds: tuple[str, ...] | None = None) -> Iterator[Episode]:
+        """Every episode with its decoded frames and its samples (optionally of some kinds)."""
+        for shard in self.shards(task, split, source):
+            yield from self._shard_episodes(shard, kinds)
+
+    def samples(self, **filters) -> Iterator[Sample]:
+        for episode in self.episodes(**filters):
+            yield from episode.samples
+
+    def _shard_episodes(self, shard: Shard, kinds) -> Iterator[Episode]:
+        episodes = _read(shard.path / layout.table_file("episodes")).to_pylist()
+        samples = _read(shard.path / layout.table_file("samples"), SAMPLE_COLUMNS)
+        by_episode: dict[str, list[dict]] = {}
+        for row in samples.to_pylist():
+            if kinds is None or row["kind"] in kinds:
+                by_episode.setdefault(row["episode_id"], []).append(row)
+        frames_file = self._frames_file(shard)
+        for k, info in enumerate(episodes):
+            frames = self._episode_frames(shard, frames_file, k, info)
+            yield Episode(info, frames, [self._sample(r, frames) for r in by_episode.get(info["episode_id"], [])])
+
+    def _frames_file(self, shard: Shard) -> pq.ParquetFile:
+        path = shard.path / layout.table_file("frames")
+        try:
+            return pq.ParquetFile(path)
+        except (OSError, pa.ArrowException) as e:
+            raise StoreError(f"{path}: cannot be read ({str(e).splitlines()[0]}); run `datagen validate`") from None
+
+    def _episode_frames(self, shard: Shard, frames_file: pq.ParquetFile, k: int, info: dict) -> np.ndarray:
+        where = shard.path / layout.table_file("frames")
+        try:
+            group = frames_file.read_row_group(k, columns=["episode_id", "step", "rgb"])
+        except (OSError, pa.ArrowException, IndexError) as e:
+            raise StoreError(f"{where}: row group {k} cannot be read ({str(e).splitlines()[0]})") from None
+        ids = group.column("episode_id")
+        steps = group.column("step").to_pylist()
+        if len(ids) != info["num_frames"] or (len(ids) and ids[0].as_py() != info["episode_id"]) or \
+                steps != list(range(info["num_frames"])):
+            raise StoreError(f"{where}: row group {k} does not hold the {info['num_frames']} frames of "
+                             f"{info['episode_id']}; run `datagen validate`")
+        return np.stack([decode_jpeg(b.as_py(), str(where)) for b in group.column("rgb")])
+
+    @staticmethod
+    def _sample(row: dict, frames: np.ndarray) -> Sample:
+        s, t = row["start_step"], row["step"]
+        return Sample(row["sample_id"], row["episode_id"], row["kind"], s, t, row["instruction_id"],
+                      row["instruction"], row["actions"], row["answer"], frames[s:t + 1])
+
+    # -- random access -------------------------------------------------------------------------
+    def _episode_index(self) -> dict[str, tuple[Shard, int]]:
+        if self._index is None:
+            self._index = {}
+            for shard in self._shards:
+                ids = _read(shard.path / layout.table_file("episodes"), ["episode_id"]).column("episode_id")
+                for k, eid in enumerate(ids.to_pylist()):
+                    self._index[eid] = (shard, k)
+        return self._index
+
+    def episode(self, episode_id: str) -> Episode:
+        if episode_id not in self._episode_index():
+            raise StoreError(f"no episode {episode_id!r} in {self.root}")
+        shard, k = self._episode_index()[episode_id]
+        info = _read(shard.path / layout.table_file("episodes"), filters=[("episode_id", "=", episode_id)]).to_pylist()[0]
+        frames = self._episode_frames(shard, self._frames_file(shard), k, info)
+        rows = _read(shard.path / layout.table_file("samples"), SAMPLE_COLUMNS,
+                     filters=[("episode_id", "=", episode_id)]).to_pylist()
+        return Episode(info, frames, [self._sample(r, frames) for r in rows])
+
+    def sample(self, sample_id: str) -> Sample:
+        """One sample by id (its episode's frames are decoded to build its video)."""
+        parts = sample_id.rsplit("-", 3)
+        episode_id = parts[0] if len(parts) == 4 else ""
+        for eid in (episode_id, sample_id.rsplit("-", 4)[0]):  # ids may carry an instruction variant
+            if eid in self._episode_index():
+                for s in self.episode(eid).samples:
+                    if s.sample_id == sample_id:
+                        return s
+        raise StoreError(f"no sample {sample_id!r} in {self.root}")
+
+
+def open_dataset(root: str | Path = "data") -> Dataset:
+    return Dataset(root)
