@@ -105,6 +105,8 @@ def _add_rollout(sub) -> None:
     p.add_argument("--height", type=_pos_int, default=224, help="frame height in pixels (default 224)")
     p.add_argument("--max-steps", type=_pos_int, default=500, help="step limit of an episode (default 500)")
     p.add_argument("--episodes-per-scene", type=_pos_int, default=8, help="consecutive episodes sharing a scene")
+    p.add_argument("--mcap", action="store_true", help="also write episodes.mcap per shard (opens in Foxglove; "
+                                                       "stores every JPEG a second time)")
     p.add_argument("--resume", action="store_true", help="finish an interrupted run: redo only missing shards")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=_run_rollout)
@@ -118,7 +120,7 @@ def _run_rollout(args) -> int:
 
     config = RolloutConfig(task=args.task, split=args.split, seed=args.seed, episodes_per_shard=args.episodes_per_shard,
                            episodes_per_scene=args.episodes_per_scene, width=args.width, height=args.height,
-                           max_steps=args.max_steps)
+                           max_steps=args.max_steps, mcap=args.mcap)
     workers = args.workers or os.cpu_count() or 1
     report = runner.run(config, args.shards, args.out, workers=workers, resume=args.resume,
                         progress_bar=not args.quiet, command="datagen " + " ".join(sys.argv[1:]))
@@ -176,6 +178,24 @@ def _run_view(args) -> int:
     return 0
 
 
+def _add_export(sub) -> None:
+    p = sub.add_parser("export", help="write a dataset in another format (mcap)",
+                       description="Export a dataset: --format mcap writes one Foxglove-ready MCAP per shard.")
+    p.add_argument("dir", nargs="?", type=Path, default=Path("data"), help="dataset root (default ./data)")
+    p.add_argument("--format", required=True, choices=["mcap"], help="output format")
+    p.add_argument("--out", type=Path, required=True, help="output directory")
+    p.add_argument("--episodes", nargs="*", help="only these episode ids")
+    p.set_defaults(run=_run_export)
+
+
+def _run_export(args) -> int:
+    from datagen.export.mcap import export_mcap
+
+    for path in export_mcap(args.dir, args.out, args.episodes):
+        print(f"wrote {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="datagen", description="Dataset factory for video vision-language-action navigation "
                                                  "models (Uni-NaVid style) on MuJoCo.")
@@ -184,6 +204,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_rollout(sub)
     _add_validate(sub)
     _add_view(sub)
+    _add_export(sub)
     return parser
 
 

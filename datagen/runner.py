@@ -93,26 +93,52 @@ def run_shard(config: RolloutConfig, shard: int, root: Path, progress=None) -> d
               "source": config.source, "split": config.split, "shard_index": shard,
               "episodes_range": [episodes.start, episodes.stop], "seed": config.seed, "renderer": renderer_stack()}
     scenes = []
-    with ShardWriter(root, name, header) as writer, ThreadPoolExecutor(1) as encoder:
-        sim = None
-        for spec, plan, why in _planned(config, episodes):
-            if plan is None:
-                dropped[why] += 1
+    with ShardWriter(root, name, header) as writer:
+        with ThreadPoolExecutor(1) as encoder, _mcap(config, writer) as mcap:  # both closed before finish
+            sim = occupancy = None
+            for spec, plan, why in _planned(config, episodes):
+                if plan is None:
+                    dropped[why] += 1
+                    if progress:
+                        progress(1, 0)
+                    continue
+                if sim is None or sim.spec is not spec:
+                    if sim is not None:
+                        sim.close()
+                    sim = Sim(spec, config.width, config.height, config.hfov_deg)
+                    scenes.append(spec.seed)
+                    occupancy = None
+                traj = rollout.render(sim, plan, config.jpeg_quality, encoder)
+                rows = rollout.episode_rows(traj)
+                writer.add_episode(*rows)
+                if mcap is not None:
+                    if occupancy is None:
+                        occupancy = _occupancy(spec)
+                    mcap.add_episode(rows[0], rows[1], [plan.label(t) for t in range(len(plan.poses))], spec,
+                                     occupancy)
                 if progress:
-                    progress(1, 0)
-                continue
-            if sim is None or sim.spec is not spec:
-                if sim is not None:
-                    sim.close()
-                sim = Sim(spec, config.width, config.height, config.hfov_deg)
-                scenes.append(spec.seed)
-            traj = rollout.render(sim, plan, config.jpeg_quality, encoder)
-            writer.add_episode(*rollout.episode_rows(traj))
-            if progress:
-                progress(1, len(traj.jpegs))
-        if sim is not None:
-            sim.close()
+                    progress(1, len(traj.jpegs))
+            if sim is not None:
+                sim.close()
         return writer.finish({"dropped": dropped, "scenes": scenes})
+
+
+def _mcap(config: RolloutConfig, writer):
+    """The MCAP sink of a shard when the config asks for one, else a do-nothing context."""
+    import contextlib
+
+    if not config.mcap:
+        return contextlib.nullcontext(None)
+    from datagen.store.mcap_sink import McapSink
+
+    return McapSink(writer.path(layout.MCAP_FILE))
+
+
+def _occupancy(spec):
+    from datagen.world.navmap import occupancy
+
+    occ, frame = occupancy(spec)
+    return occ, frame.x0, frame.y0, frame.cell
 
 
 def _planned(config: RolloutConfig, episodes: range):

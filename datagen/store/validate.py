@@ -4,7 +4,7 @@ Checks, shard by shard: the manifest parses and carries the current schema versi
 every file it lists exists with its recorded size and sha256; nothing unlisted but temp
 files sits beside them; each table's schema and row count match; frames run 0..N-1 for
 every episode, one row group per episode; every sample points at frames that exist;
-every JPEG decodes; the dataset manifest lists the shard with its manifest's sha256; a
+every JPEG decodes; an MCAP reads in full with CRC checks and has its index; the dataset manifest lists the shard with its manifest's sha256; a
 directory without a manifest is reported as an incomplete shard.
 """
 
@@ -138,6 +138,18 @@ def _shard(d: Path, faults: list[Fault], decode: bool) -> dict | None:
             faults.append(Fault(name, fname, f"{pf.metadata.num_rows} rows, manifest says {rows}"))
         tables[table] = pf
     _contents(name, tables, faults, decode)
+    for fname in files:
+        if fname.endswith(".mcap"):
+            from datagen.errors import StoreError
+            from datagen.store.mcap_reader import check
+
+            try:
+                counts = check(d / fname)
+                frames = tables["frames"].metadata.num_rows
+                if counts.get("/camera/rgb", 0) != frames:
+                    faults.append(Fault(name, fname, f"{counts.get('/camera/rgb', 0)} images for {frames} frames"))
+            except StoreError as e:
+                faults.append(Fault(name, fname, str(e).split(": ", 1)[-1]))
     c = m.get("counts", {})
     return {"episodes": c.get("episodes", 0), "frames": c.get("frames", 0), "samples": c.get("samples", 0)}
 

@@ -1,0 +1,1 @@
+"""Exports: read-only consumers of a dataset that write other formats."""

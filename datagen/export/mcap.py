@@ -1,0 +1,61 @@
+"""`datagen export --format mcap`: MCAP logs made from an existing dataset, one per shard.
+
+The scene is regenerated from the episode's scene seed (same seed, same scene); episodes
+of a user's own scene (no seed) are logged without walls, objects and map.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pyarrow.parquet as pq
+
+from datagen.errors import StoreError
+from datagen.store import layout
+from datagen.store.mcap_sink import McapSink
+from datagen.store.reader import open_dataset
+
+
+def export_mcap(root: Path, out: Path, episodes: list[str] | None = None) -> list[Path]:
+    from datagen.runner import _occupancy
+    from datagen.world import scenegen
+
+    ds = open_dataset(root)
+    wanted = set(episodes or [])
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for shard in ds.shards():
+        eps = pq.read_table(shard.path / layout.table_file("episodes")).to_pylist()
+        if wanted:
+            eps = [e for e in eps if e["episode_id"] in wanted]
+        if not eps:
+            continue
+        radius = shard.manifest.get("config", {}).get("radius_m", [0.1, 0.3])[1]
+        frames_file = pq.ParquetFile(shard.path / layout.table_file("frames"))
+        all_ids = pq.read_table(shard.path / layout.table_file("episodes"), columns=["episode_id"]).column(0).to_pylist()
+        samples = pq.read_table(shard.path / layout.table_file("samples"), columns=["episode_id", "kind", "step", "actions"])
+        labels: dict[str, dict[int, list]] = {}
+        for row in samples.to_pylist():
+            if row["kind"] == "nav":
+                labels.setdefault(row["episode_id"], {})[row["step"]] = row["actions"]
+        path = out / f"{shard.name}.mcap"
+        tmp = path.with_name(path.name + ".tmp")
+        spec_cache: dict = {}
+        with McapSink(tmp) as sink:
+            for ep in eps:
+                k = all_ids.index(ep["episode_id"])
+                frames = frames_file.read_row_group(k, columns=["step", "rgb", "x", "y", "yaw", "action"]).to_pydict()
+                seed = ep["scene_seed"]
+                if seed is None:
+                    raise StoreError(f"{ep['episode_id']} ran in a user scene; MCAP export needs generated scenes")
+                if seed not in spec_cache:
+                    spec = scenegen.generate(seed, max_radius=max(0.3, radius))
+                    spec_cache = {seed: (spec, _occupancy(spec))}
+                spec, occ = spec_cache[seed]
+                lab = labels.get(ep["episode_id"], {})
+                sink.add_episode(ep, frames, [lab.get(t) for t in frames["step"]], spec, occ)
+        tmp.replace(path)
+        written.append(path)
+    if wanted and not written:
+        raise StoreError(f"none of the episodes {sorted(wanted)[:3]}... is in {root}")
+    return written
