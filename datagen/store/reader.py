@@ -65,11 +65,23 @@ class Shard:
         return self.path.name
 
 
-def decode_jpeg(data: bytes, where: str) -> np.ndarray:
-    img = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)
+_RGB = getattr(cv2, "IMREAD_COLOR_RGB", None)  # OpenCV >= 4.10 decodes straight to RGB
+
+
+def decode_jpeg(data: bytes, where: str, out: np.ndarray | None = None) -> np.ndarray:
+    """JPEG bytes -> uint8 HxWx3 RGB (into `out` when given)."""
+    buf = np.frombuffer(data, np.uint8)
+    img = cv2.imdecode(buf, _RGB) if _RGB is not None else cv2.imdecode(buf, cv2.IMREAD_COLOR)
     if img is None:
         raise StoreError(f"{where}: a frame is not a decodable JPEG; run `datagen validate` on the dataset")
-    return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
+    if _RGB is None:
+        img = cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
+    if out is None:
+        return img
+    if out.shape != img.shape:
+        raise StoreError(f"{where}: frames of one episode differ in size")
+    out[...] = img
+    return out
 
 
 def _read(path: Path, columns=None, filters=None) -> pa.Table:
@@ -153,7 +165,13 @@ class Dataset:
                 steps != list(range(info["num_frames"])):
             raise StoreError(f"{where}: row group {k} does not hold the {info['num_frames']} frames of "
                              f"{info['episode_id']}; run `datagen validate`")
-        return np.stack([decode_jpeg(b.as_py(), str(where)) for b in group.column("rgb")])
+        blobs = group.column("rgb")
+        first = decode_jpeg(blobs[0].as_py(), str(where))
+        frames = np.empty((len(blobs), *first.shape), np.uint8)
+        frames[0] = first
+        for k in range(1, len(blobs)):
+            decode_jpeg(blobs[k].as_py(), str(where), frames[k])
+        return frames
 
     @staticmethod
     def _sample(row: dict, frames: np.ndarray) -> Sample:
