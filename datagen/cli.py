@@ -105,6 +105,7 @@ def _add_rollout(sub) -> None:
     p.add_argument("--height", type=_pos_int, default=224, help="frame height in pixels (default 224)")
     p.add_argument("--max-steps", type=_pos_int, default=500, help="step limit of an episode (default 500)")
     p.add_argument("--episodes-per-scene", type=_pos_int, default=8, help="consecutive episodes sharing a scene")
+    p.add_argument("--expert", default="default", help="a task's alternative expert (objectnav: shortest)")
     p.add_argument("--mcap", action="store_true", help="also write episodes.mcap per shard (opens in Foxglove; "
                                                        "stores every JPEG a second time)")
     p.add_argument("--resume", action="store_true", help="finish an interrupted run: redo only missing shards")
@@ -120,7 +121,7 @@ def _run_rollout(args) -> int:
 
     config = RolloutConfig(task=args.task, split=args.split, seed=args.seed, episodes_per_shard=args.episodes_per_shard,
                            episodes_per_scene=args.episodes_per_scene, width=args.width, height=args.height,
-                           max_steps=args.max_steps, mcap=args.mcap)
+                           max_steps=args.max_steps, mcap=args.mcap, expert=args.expert)
     workers = args.workers or os.cpu_count() or 1
     report = runner.run(config, args.shards, args.out, workers=workers, resume=args.resume,
                         progress_bar=not args.quiet, command="datagen " + " ".join(sys.argv[1:]))

@@ -34,6 +34,7 @@ class RolloutConfig:
     max_steps: int = 500
     jpeg_quality: int = 90
     mcap: bool = False
+    expert: str = "default"  # a task's alternative expert, e.g. objectnav "shortest"
 
     def __post_init__(self):
         from datagen.tasks import get_task
@@ -54,6 +55,10 @@ class RolloutConfig:
             a, b = getattr(self, name)
             if not (math.isfinite(a) and math.isfinite(b) and lo <= a <= b <= hi):
                 raise ConfigError(f"{name} range ({a}, {b}) must satisfy {lo} <= low <= high <= {hi}")
+        experts = getattr(get_task(self.task), "EXPERTS", ())
+        if self.expert != "default" and self.expert not in experts:
+            raise ConfigError(f"task {self.task} has no expert {self.expert!r}; "
+                              f"choose one of: default{''.join(', ' + e for e in experts)}")
         if not 1 <= self.jpeg_quality <= 100:
             raise ConfigError(f"jpeg quality must be 1-100, got {self.jpeg_quality}")
 

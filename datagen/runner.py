@@ -72,7 +72,7 @@ def plan_one(config: RolloutConfig, ctx, index: int, keep_failures: bool = False
         emb = Embodiment.sample(rng, config.width, config.height, config.camera_height_m, config.radius_m,
                                 config.hfov_deg)
         try:
-            plan = task.plan_episode(ctx, rng, meta, emb, config.max_steps)
+            plan = task.plan_episode(ctx, rng, meta, emb, config.max_steps, config.expert)
         except EpisodeSamplingError:
             continue
         return (plan, None) if plan.success or keep_failures else (None, "expert_failed")

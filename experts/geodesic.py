@@ -142,3 +142,17 @@ class RouteFollower:
             out.append(int(action))
             pose, _ = step(pose, action, self.navmap)
         return out
+
+
+def face(navmap: NavMap, pose: Pose, x: float, y: float, tolerance_rad: float = math.radians(20)) -> list[Action]:
+    """The turns (30 degrees each, by the action model) that bring (x, y) within the tolerance
+    of the heading, shortest way round."""
+    turns = []
+    for _ in range(6):
+        rel = math.remainder(math.atan2(y - pose[1], x - pose[0]) - pose[2], 2 * math.pi)
+        if abs(rel) <= tolerance_rad:
+            break
+        a = Action.TURN_LEFT if rel > 0 else Action.TURN_RIGHT
+        pose, _ = step(pose, a, navmap)
+        turns.append(a)
+    return turns

@@ -10,9 +10,9 @@ from __future__ import annotations
 from types import ModuleType
 
 from datagen.errors import ConfigError
-from datagen.tasks import vln
+from datagen.tasks import eqa, objectnav, vln
 
-TASKS: dict[str, ModuleType] = {"vln": vln}
+TASKS: dict[str, ModuleType] = {"vln": vln, "objectnav": objectnav, "eqa": eqa}
 
 
 def get_task(name: str) -> ModuleType:

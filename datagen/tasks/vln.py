@@ -21,6 +21,7 @@ from datagen.language.referring import landmarks
 from datagen.world.actions import TURN_RAD, Action, Pose
 from datagen.world.navmap import NavMap
 from datagen.world.sim import Embodiment
+from datagen.tasks.common import main_component, random_start, viewpoint
 from experts.geodesic import RouteFollower, Waypoint
 
 NAME = "vln"
@@ -29,38 +30,7 @@ STYLES = {"r2r": ((2, 3), (5.0, 20.0)), "rxr": ((3, 5), (10.0, 40.0))}
 RXR_SHARE = 0.3
 LEG_M = (1.5, 9.0)
 OUTWARD_M = 1.0  # each landmark at least this much farther (geodesically) from the start than the last
-VIEW_M = 1.0  # a viewpoint is within this of the landmark's footprint
 ATTEMPTS = 30
-
-
-def main_component(navmap: NavMap) -> np.ndarray:
-    labels = navmap.labels
-    counts = np.bincount(labels[labels > 0])
-    return labels == (int(np.argmax(counts)) if counts.size else -1)
-
-
-def viewpoint(navmap: NavMap, obj, reachable: np.ndarray) -> tuple[float, float] | None:
-    """The reachable cell near the object's footprint closest to a point 0.6 m before its front."""
-    near = navmap.object_goal(obj, VIEW_M) & reachable
-    if not near.any():
-        return None
-    fx = obj.pos[0] - math.sin(obj.yaw) * (obj.half_extents[1] + 0.6)
-    fy = obj.pos[1] + math.cos(obj.yaw) * (obj.half_extents[1] + 0.6)
-    ii, jj = np.nonzero(near)
-    cx, cy = navmap.frame.x0 + (jj + 0.5) * navmap.frame.cell, navmap.frame.y0 + (ii + 0.5) * navmap.frame.cell
-    k = int(np.argmin((cx - fx) ** 2 + (cy - fy) ** 2))
-    return float(cx[k]), float(cy[k])
-
-
-def random_start(navmap: NavMap, reachable: np.ndarray, rng: np.random.Generator) -> Pose:
-    """A free cell of the main component, heading on the 30-degree lattice (axis-aligned doors
-    then lie on the lattice too)."""
-    ii, jj = np.nonzero(reachable & (navmap.clear_m > navmap.radius + 0.15))
-    if len(ii) == 0:
-        raise EpisodeSamplingError("no free start cell")
-    k = int(rng.integers(len(ii)))
-    x, y = navmap.frame.to_world(int(ii[k]), int(jj[k]))
-    return Pose(x, y, float(int(rng.integers(12)) * TURN_RAD - math.pi + TURN_RAD * 0))
 
 
 def _chain(ctx: SceneContext, navmap: NavMap, reachable, start: Pose, rng, style: str):
@@ -103,7 +73,7 @@ def _chain(ctx: SceneContext, navmap: NavMap, reachable, start: Pose, rng, style
 
 
 def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodiment: Embodiment,
-                 max_steps: int = 500) -> EpisodePlan:
+                 max_steps: int = 500, expert: str = "default") -> EpisodePlan:
     """Sample and solve one VLN episode on the navmap (nothing rendered)."""
     navmap = ctx.navmap(embodiment.radius)
     reachable = main_component(navmap)

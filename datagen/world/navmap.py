@@ -107,6 +107,17 @@ def occupancy(spec: SceneSpec, cell: float = CELL_M, slab=SLAB_M) -> tuple[np.nd
     return grid, frame
 
 
+def occluders(spec: SceneSpec, frame: GridFrame, min_top_m: float = 1.3, walls_only: bool = False) -> np.ndarray:
+    """uint8 grid of what blocks a camera's view: walls, and (unless `walls_only`) furniture
+    reaching above `min_top_m`. Lower furniture is seen over from the camera's height."""
+    grid = np.zeros(frame.shape, np.uint8)
+    draw_parts(grid, frame, [p for p in spec.structure if p.material == "paint"], slab=(0.5, min_top_m))
+    if not walls_only:
+        tall = [p for o in spec.objects if o.height > min_top_m and o.category != "door" for p in o.parts]
+        draw_parts(grid, frame, tall, slab=(min_top_m - 0.01, min_top_m))
+    return grid
+
+
 def clearance(occ: np.ndarray, cell: float) -> np.ndarray:
     """Distance in metres from each cell centre to the nearest occupied cell centre."""
     return cv2.distanceTransform((occ == 0).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE) * cell
@@ -144,15 +155,20 @@ class SceneGrid:
     occ: np.ndarray
     clear_m: np.ndarray
     rooms: np.ndarray
+    view_blockers: np.ndarray  # walls and tall furniture (see `occluders`)
+    wall_blockers: np.ndarray  # walls alone
 
     @classmethod
     def build(cls, spec: SceneSpec, cell: float = CELL_M) -> "SceneGrid":
         occ, frame = occupancy(spec, cell)
-        return cls(spec, frame, occ, clearance(occ, cell), room_raster(spec, frame))
+        return cls(spec, frame, occ, clearance(occ, cell), room_raster(spec, frame), occluders(spec, frame),
+                   occluders(spec, frame, walls_only=True))
 
     def navmap(self, radius: float) -> "NavMap":
-        return NavMap(self.spec, float(radius), self.frame, self.occ, self.clear_m,
-                      inflate(self.clear_m, radius, self.frame.cell), self.rooms)
+        nm = NavMap(self.spec, float(radius), self.frame, self.occ, self.clear_m,
+                    inflate(self.clear_m, radius, self.frame.cell), self.rooms)
+        nm.view_blockers, nm.wall_blockers = self.view_blockers, self.wall_blockers
+        return nm
 
 
 @dataclass
@@ -171,6 +187,8 @@ class NavMap:
     free: np.ndarray
     rooms: np.ndarray
     _fields: dict = field(default_factory=dict, repr=False)
+    view_blockers: np.ndarray | None = field(default=None, repr=False)
+    wall_blockers: np.ndarray | None = field(default=None, repr=False)
 
     @classmethod
     def build(cls, spec: SceneSpec, radius: float, cell: float = CELL_M) -> "NavMap":

@@ -167,6 +167,44 @@ class Sim:
         mujoco.mjr_readPixels(out, None, self._rect, self._context)
         return np.ascontiguousarray(out[::-1])  # OpenGL rows run bottom-up
 
+    def object_of_geom(self) -> list[str | None]:
+        """Object id of each geom (None for walls, floors, the agent)."""
+        if not hasattr(self, "_geom_objects"):
+            names = [mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_GEOM, g) or "" for g in range(self.model.ngeom)]
+            self._geom_objects = [n.split("/")[1] if n.startswith("obj/") else None for n in names]
+        return self._geom_objects
+
+    def segment(self, pose: Pose, camera_height: float | None = None) -> np.ndarray:
+        """int32 HxW: the geom id seen at each pixel (-1 where nothing is). A second pass:
+        render it small. Map ids to objects with `object_of_geom()`."""
+        self.place_agent(pose, camera_height)
+        if self.cull:
+            self.model.geom_group[:] = np.where(self.visible(pose), self._group, HIDDEN_GROUP)
+        mujoco.mjv_updateScene(self.model, self.data, self.option, None, self._camera, mujoco.mjtCatBit.mjCAT_ALL,
+                               self._scene)
+        self._scene.flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = 1
+        self._scene.flags[mujoco.mjtRndFlag.mjRND_IDCOLOR] = 1
+        try:
+            make_gl_current()
+            mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._context)
+            mujoco.mjr_render(self._rect, self._scene, self._context)
+            rgb = np.empty((self.height, self.width, 3), np.uint8)
+            mujoco.mjr_readPixels(rgb, None, self._rect, self._context)
+        finally:
+            self._scene.flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = 0
+            self._scene.flags[mujoco.mjtRndFlag.mjRND_IDCOLOR] = 0
+        seg = rgb[::-1].astype(np.int64)
+        segid = seg[..., 0] + seg[..., 1] * 256 + seg[..., 2] * 65536 - 1
+        lut = np.full(self._scene.ngeom + 1, -1, np.int32)
+        for k in range(self._scene.ngeom):
+            g = self._scene.geoms[k]
+            if g.objtype == mujoco.mjtObj.mjOBJ_GEOM:
+                lut[g.segid] = g.objid
+        out = np.full(segid.shape, -1, np.int32)
+        ok = (segid >= 0) & (segid < len(lut))
+        out[ok] = lut[segid[ok]]
+        return out
+
     def close(self) -> None:
         if self._context is not None:
             self._context.free()

@@ -1,0 +1,116 @@
+"""EQA: answer a question about an object after walking to where it can be seen.
+
+Questions come from the scene, MP3D-EQA style, and are asked only where the answer is
+unambiguous in that scene:
+  color            "What color is the bed?"                 exactly one bed in the scene
+  color_room       "What color is the couch in the living room?"  one couch in that room,
+                                                             and that room type is unique
+  location         "What room is the chair located in?"     every chair in one room type
+The expert walks the shortest path to the object's viewpoint, turns to face it and STOPs;
+every step is a nav sample with the question as instruction, and one answer sample after
+STOP carries the whole video and the answer. Success: STOP with the object in view within
+2 m. Object colours name what is drawn (see palette.py); plants are asked about by room only.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from datagen.episode import EpisodePlan, InstructionText, SceneContext
+from datagen.errors import EpisodeSamplingError
+from datagen.language.words import noun
+from datagen.tasks.common import main_component, path_length, random_start, spl, viewpoint
+from datagen.world.actions import Action
+from datagen.world.sim import Embodiment
+from experts import visibility
+from experts.geodesic import GeodesicFollower, face
+
+NAME = "eqa"
+COLOR_CATEGORIES = ("chair", "couch", "tv", "toilet", "bed", "table", "cabinet", "fridge", "lamp", "shelf", "rug",
+                    "picture", "sink")
+LOCATION_CATEGORIES = COLOR_CATEGORIES + ("plant",)
+QUESTION_TYPES = ("color", "color_room", "location")
+SEE_M = 2.0
+
+
+def questions(spec) -> dict[str, list[tuple[str, str, str]]]:
+    """(question, answer, object id) by type, for every unambiguous question in the scene."""
+    out: dict[str, list] = {t: [] for t in QUESTION_TYPES}
+    room_types = [r.type for r in spec.rooms]
+    for cat in sorted({o.category for o in spec.objects}):
+        objs = spec.objects_of(cat)
+        if cat in COLOR_CATEGORIES and len(objs) == 1:
+            out["color"].append((f"What color is the {noun(cat)}?", objs[0].color, objs[0].id))
+        if cat in COLOR_CATEGORIES and len(objs) > 1:
+            for room in spec.rooms:
+                here = [o for o in objs if o.room == room.id]
+                if len(here) == 1 and room_types.count(room.type) == 1:
+                    out["color_room"].append((f"What color is the {noun(cat)} in the {room.type}?", here[0].color,
+                                              here[0].id))
+        if cat in LOCATION_CATEGORIES and len({spec.room(o.room).type for o in objs}) == 1:
+            out["location"].append((f"What room is the {noun(cat)} located in?", spec.room(objs[0].room).type,
+                                    objs[0].id))
+    return out
+
+
+def choose_question(spec, rng: np.random.Generator) -> tuple[str, str, str, str]:
+    """(type, question, answer, object id): a type, then an answer, then a question with it,
+    so that a scene full of living-room objects does not make "living room" guessable."""
+    qs = questions(spec)
+    kinds = [t for t in QUESTION_TYPES if qs[t]]
+    if not kinds:
+        raise EpisodeSamplingError("no unambiguous question in this scene")
+    kind = kinds[int(rng.integers(len(kinds)))]
+    answers = sorted({a for _, a, _ in qs[kind]})
+    answer = answers[int(rng.integers(len(answers)))]
+    options = [q for q in qs[kind] if q[1] == answer]
+    question, answer, oid = options[int(rng.integers(len(options)))]
+    return kind, question, answer, oid
+
+
+def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodiment: Embodiment,
+                 max_steps: int = 500, expert: str = "default") -> EpisodePlan:
+    spec = ctx.spec
+    navmap = ctx.navmap(embodiment.radius)
+    reachable = main_component(navmap)
+    kind, question, answer, oid = choose_question(spec, rng)
+    obj = spec.object(oid)
+    view = viewpoint(navmap, obj, reachable)
+    if view is None:
+        raise EpisodeSamplingError(f"{oid} cannot be approached")
+    start = random_start(navmap, reachable, rng)
+    field = navmap.geodesic_field(navmap.point_goal(*view), ("point", round(view[0], 4), round(view[1], 4)))
+    follower = GeodesicFollower(navmap)
+    actions, poses, pose = [], [], start
+    from datagen.world.actions import step
+
+    while len(actions) < max_steps:
+        a = follower.act(field, pose)
+        if a == Action.STOP:
+            for turn in face(navmap, pose, *obj.pos):
+                actions.append(int(turn))
+                poses.append(pose)
+                pose, _ = step(pose, turn, navmap)
+            actions.append(int(Action.STOP))
+            poses.append(pose)
+            break
+        actions.append(int(a))
+        poses.append(pose)
+        pose, _ = step(pose, a, navmap)
+    final = poses[-1]
+    stopped = bool(actions) and actions[-1] == Action.STOP
+    seen = visibility.object_visible(navmap, final, obj, embodiment.hfov_deg, SEE_M + 1.0)
+    success = bool(stopped and seen and obj.distance_to(final.x, final.y) <= SEE_M)
+    path = path_length(poses)
+    shortest = navmap.distance(field, start.x, start.y)
+    eid = meta["episode_id"]
+    return EpisodePlan(
+        episode_id=eid, task=NAME, source=meta["source"], split=meta["split"], index=meta["index"],
+        scene_seed=spec.seed, embodiment=embodiment, actions=actions, poses=poses,
+        instructions=[InstructionText(f"{eid}-gen", "generated", "eqa", question, (oid,))],
+        goal={"type": "question", "question_type": kind, "object": oid, "answer": answer, "viewpoint": list(view)},
+        success=success,
+        metrics={"path_length": path, "geodesic_distance": shortest, "spl": spl(success, shortest, path),
+                 "distance_to_goal": obj.distance_to(final.x, final.y), "steps": len(actions), "stopped": stopped},
+        expert="shortest-path", answer=answer,
+    )
