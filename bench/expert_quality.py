@@ -1,6 +1,6 @@
 """Expert quality per task over N planned val episodes (no rendering: experts plan on the navmap).
 
-ObjectNav: SR, SPL and mean path-length ratio (path / shortest geodesic to the nearest
+Follow: SR, following rate, collisions. ObjectNav: SR, SPL and mean path-length ratio (path / shortest geodesic to the nearest
 instance) for the frontier explorer and for the straight-line expert; EQA: SR and the
 question-type and answer distributions. Usage: python bench/expert_quality.py [--episodes 100]
 """
@@ -45,6 +45,11 @@ def main() -> None:
               f"SR {np.mean([p.success for p in plans]):.3f}, SPL {np.mean([p.metrics['spl'] for p in plans]):.3f}, "
               f"path/shortest {np.mean([p.metrics['path_ratio'] for p in ok]):.2f}, "
               f"steps {np.mean([p.metrics['steps'] for p in plans]):.0f}")
+    plans, unsampled = run("follow", args.episodes)
+    m = [p.metrics for p in plans]
+    print(f"follow: {len(plans)} episodes ({unsampled} unsampled), SR {np.mean([p.success for p in plans]):.3f}, "
+          f"FR {np.mean([x['following_rate'] for x in m]):.3f}, robot-caused collisions "
+          f"{sum(x['robot_collisions'] for x in m)}, human-caused contacts {sum(x['human_collisions'] for x in m)}")
     plans, unsampled = run("eqa", args.episodes)
     types = collections.Counter(p.goal["question_type"] for p in plans)
     answers = collections.defaultdict(collections.Counter)

@@ -42,9 +42,16 @@ def render(sim: Sim, plan: EpisodePlan, jpeg_quality: int = 90, encoder: Executo
     """
     sim.set_fov(plan.embodiment.hfov_deg)
     h = plan.embodiment.camera_height
+    humans = plan.extra.get("humans")  # key -> per-step (x, y, yaw, gait phase)
+
+    def frame(t: int, pose):
+        if humans is not None:
+            sim.set_humans({k: v[t] for k, v in humans.items()})
+        return sim.render(pose, h)
+
     if encoder is None:
-        return Trajectory(plan, [encode_jpeg(sim.render(pose, h), jpeg_quality) for pose in plan.poses])
-    futures = [encoder.submit(encode_jpeg, sim.render(pose, h), jpeg_quality) for pose in plan.poses]
+        return Trajectory(plan, [encode_jpeg(frame(t, pose), jpeg_quality) for t, pose in enumerate(plan.poses)])
+    futures = [encoder.submit(encode_jpeg, frame(t, pose), jpeg_quality) for t, pose in enumerate(plan.poses)]
     return Trajectory(plan, [f.result() for f in futures])
 
 

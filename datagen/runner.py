@@ -84,6 +84,7 @@ def run_shard(config: RolloutConfig, shard: int, root: Path, progress=None) -> d
     """Write shard `shard` of `config` under `root` and return its manifest."""
     from datagen import rollout
     from datagen.store.parquet_sink import ShardWriter
+    from datagen.tasks import get_task
     from datagen.world.sim import Sim
 
     name = shard_name(config, shard)
@@ -105,7 +106,8 @@ def run_shard(config: RolloutConfig, shard: int, root: Path, progress=None) -> d
                 if sim is None or sim.spec is not spec:
                     if sim is not None:
                         sim.close()
-                    sim = Sim(spec, config.width, config.height, config.hfov_deg)
+                    sim = Sim(spec, config.width, config.height, config.hfov_deg,
+                              humans=getattr(get_task(config.task), "NEEDS_HUMANS", False))
                     scenes.append(spec.seed)
                     occupancy = None
                 traj = rollout.render(sim, plan, config.jpeg_quality, encoder)

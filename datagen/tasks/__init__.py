@@ -10,9 +10,9 @@ from __future__ import annotations
 from types import ModuleType
 
 from datagen.errors import ConfigError
-from datagen.tasks import eqa, objectnav, vln
+from datagen.tasks import eqa, follow, objectnav, vln
 
-TASKS: dict[str, ModuleType] = {"vln": vln, "objectnav": objectnav, "eqa": eqa}
+TASKS: dict[str, ModuleType] = {"vln": vln, "objectnav": objectnav, "eqa": eqa, "follow": follow}
 
 
 def get_task(name: str) -> ModuleType:

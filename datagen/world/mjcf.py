@@ -87,14 +87,33 @@ def visual(root: ET.Element) -> None:
     ET.SubElement(vis, "map", znear="0.002", zfar="60")
 
 
-def build(spec: SceneSpec) -> str:
-    """The MJCF of a scene: generated scenes from their parts, user scenes with the agent added."""
+HUMAN_PARK = (0.0, 0.0, -20.0)  # where avatars not in an episode wait, always hidden
+
+
+def human_bodies(world: ET.Element) -> None:
+    """The 8 avatars, each a body mocap plus two leg mocaps (see humans.py)."""
+    from datagen.world.humans import AVATARS, avatar_parts
+
+    for a in AVATARS:
+        for name, parts in avatar_parts(a).items():
+            body = ET.SubElement(world, "body", name=f"human/{a.key}/{name}", mocap="true", pos=_fmt(HUMAN_PARK))
+            for k, part in enumerate(parts):
+                _geom(body, f"human/{a.key}/{name}/{k}", part)
+
+
+def build(spec: SceneSpec, humans: bool = False) -> str:
+    """The MJCF of a scene: generated scenes from their parts, user scenes with the agent
+    added; with `humans`, the 8 avatars too (a following episode's scene)."""
     if spec.user_mjcf is not None:
-        return _augment_user(spec)
+        return _augment_user(spec, humans)
     root = ET.Element("mujoco", model=f"datagen-scene-{spec.seed}")
     ET.SubElement(root, "compiler", angle="radian")
     visual(root)
     all_parts = list(spec.structure) + [p for o in spec.objects for p in o.parts]
+    if humans:
+        from datagen.world.humans import AVATARS, avatar_parts
+
+        all_parts += [p for a in AVATARS for parts in avatar_parts(a).values() for p in parts]
     _assets(root, all_parts)
     world = ET.SubElement(root, "worldbody")
     for k, light in enumerate(spec.lights):
@@ -109,11 +128,13 @@ def build(spec: SceneSpec) -> str:
         for k, part in enumerate(obj.parts):
             _geom(body, f"obj/{obj.id}/{k}", part)
     agent_body(world)
+    if humans:
+        human_bodies(world)
     ET.indent(root)
     return ET.tostring(root, encoding="unicode")
 
 
-def _augment_user(spec: SceneSpec) -> str:
+def _augment_user(spec: SceneSpec, humans: bool = False) -> str:
     """A user's MJCF with our camera body and renderer settings added (their geoms untouched)."""
     root = ET.fromstring(spec.user_mjcf)
     if root.find("visual") is None:
@@ -125,5 +146,10 @@ def _augment_user(spec: SceneSpec) -> str:
         ET.SubElement(world, "light", name="datagen_sun", pos="0 0 5", dir="0 0 -1", directional="true",
                       diffuse="0.6 0.6 0.6", castshadow="false")
     agent_body(world)
+    if humans:
+        from datagen.world.humans import AVATARS, avatar_parts
+
+        _assets(root, [p for a in AVATARS for parts in avatar_parts(a).values() for p in parts])
+        human_bodies(world)
     ET.indent(root)
     return ET.tostring(root, encoding="unicode")

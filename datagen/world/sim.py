@@ -96,10 +96,10 @@ class Sim:
     """
 
     def __init__(self, spec: SceneSpec, width: int = 224, height: int = 224, hfov_deg: float = HFOV_DEG,
-                 cull: bool = True, xml: str | None = None):
+                 cull: bool = True, xml: str | None = None, humans: bool = False):
         check_resolution(width, height)
         self.spec = spec
-        self.model = mujoco.MjModel.from_xml_string(xml if xml is not None else mjcf.build(spec))
+        self.model = mujoco.MjModel.from_xml_string(xml if xml is not None else mjcf.build(spec, humans=humans))
         self.data = mujoco.MjData(self.model)
         self.width, self.height, self.cull = int(width), int(height), cull
         self.camera_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, mjcf.CAMERA)
@@ -122,6 +122,10 @@ class Sim:
         mujoco.mj_kinematics(self.model, self.data)
         self._moving = self.model.body_mocapid[self.model.geom_bodyid] >= 0
         self._corners = geom_corners(self.model, self.data)
+        self._humans = self._human_index()
+        self._parked = np.zeros(self.model.ngeom, bool)  # avatars not in this episode
+        for key in self._humans:
+            self._parked |= self._humans[key]["geoms"]
 
     def set_fov(self, hfov_deg: float) -> None:
         self.hfov = math.radians(hfov_deg)
@@ -153,11 +157,55 @@ class Sim:
         normals = np.stack([fwd, fwd * tx - right, fwd * tx + right, fwd * ty - up, fwd * ty + up], axis=1)
         return Planes(normals, eye @ normals)
 
+    def _human_index(self) -> dict:
+        out = {}
+        names = [mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_GEOM, g) or "" for g in range(self.model.ngeom)]
+        for g, n in enumerate(names):
+            if n.startswith("human/"):
+                key = n.split("/")[1]
+                entry = out.setdefault(key, {"geoms": np.zeros(self.model.ngeom, bool), "mocap": {}})
+                entry["geoms"][g] = True
+        for key, entry in out.items():
+            for part in ("body", "leg_l", "leg_r"):
+                bid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, f"human/{key}/{part}")
+                entry["mocap"][part] = int(self.model.body_mocapid[bid])
+        return out
+
+    def set_humans(self, states: dict) -> None:
+        """Place avatars: key -> (x, y, yaw, gait phase rad). Avatars not named are parked
+        out of sight. The legs swing about the hip with the phase."""
+        from datagen.world.humans import leg_offsets
+
+        self._parked[:] = False
+        for key, entry in self._humans.items():
+            if key not in states:
+                self._parked |= entry["geoms"]
+                for m in entry["mocap"].values():
+                    self.data.mocap_pos[m] = mjcf.HUMAN_PARK
+                continue
+            x, y, yaw, phase = states[key]
+            c, s = math.cos(yaw), math.sin(yaw)
+            self.data.mocap_pos[entry["mocap"]["body"]] = (x, y, 0.0)
+            self.data.mocap_quat[entry["mocap"]["body"]] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+            for part, side in (("leg_l", 1), ("leg_r", -1)):
+                lateral, hip = leg_offsets(side)
+                swing = 0.35 * math.sin(phase) * side
+                m = entry["mocap"][part]
+                self.data.mocap_pos[m] = (x - s * lateral, y + c * lateral, hip)
+                qz = np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
+                qy = np.array([math.cos(swing / 2), 0.0, math.sin(swing / 2), 0.0])
+                q = np.empty(4)
+                mujoco.mju_mulQuat(q, qz, qy)
+                self.data.mocap_quat[m] = q
+
+    def _groups(self, pose: Pose) -> None:
+        shown = self.visible(pose) if self.cull else np.ones(self.model.ngeom, bool)
+        self.model.geom_group[:] = np.where(shown & ~self._parked, self._group, HIDDEN_GROUP)
+
     def render(self, pose: Pose, camera_height: float | None = None) -> np.ndarray:
         """uint8 HxWx3 egocentric RGB at `pose`."""
         self.place_agent(pose, camera_height)
-        if self.cull:
-            self.model.geom_group[:] = np.where(self.visible(pose), self._group, HIDDEN_GROUP)
+        self._groups(pose)
         mujoco.mjv_updateScene(self.model, self.data, self.option, None, self._camera, mujoco.mjtCatBit.mjCAT_ALL,
                                self._scene)
         make_gl_current()  # another renderer in this process may have made its own context current
@@ -178,8 +226,7 @@ class Sim:
         """int32 HxW: the geom id seen at each pixel (-1 where nothing is). A second pass:
         render it small. Map ids to objects with `object_of_geom()`."""
         self.place_agent(pose, camera_height)
-        if self.cull:
-            self.model.geom_group[:] = np.where(self.visible(pose), self._group, HIDDEN_GROUP)
+        self._groups(pose)
         mujoco.mjv_updateScene(self.model, self.data, self.option, None, self._camera, mujoco.mjtCatBit.mjCAT_ALL,
                                self._scene)
         self._scene.flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = 1

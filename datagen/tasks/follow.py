@@ -1,0 +1,179 @@
+"""Human following: "Follow the man in the blue t-shirt." among 2-6 walking humans.
+
+Episode: humans by scene area (one per 15 m2, 2-6), distinct avatars (so descriptions
+single the target out), each walking an OMPL path between random waypoints at a steady
+0.08-0.12 m per agent step; the target's path is 6-18 m. The robot starts 1.5 m behind the
+target, facing it. The expert is `experts.follower.HumanFollower`. Success: STOP within
+2 m of the target, facing it (within 45 degrees), after the target's last waypoint.
+
+Following rate (FR): the share of steps at which the target is 1-2.5 m away and in view
+(inside the horizontal field of view, clear line of sight). Collisions are counted apart:
+robot-caused (the robot's move ends within reach of a human; the expert never does this)
+and human-caused (a human walks into the robot's reach while the robot turns or waits).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from datagen.episode import EpisodePlan, InstructionText, SceneContext
+from datagen.errors import EpisodeSamplingError
+from datagen.language.words import pick
+from datagen.tasks.common import main_component, path_length
+from datagen.world.actions import TURN_RAD, Action, Pose, step
+from datagen.world.humans import AVATARS, HUMAN_RADIUS_M, MAX_SPEED_M, plan_path, resample
+from datagen.world.sim import Embodiment
+from experts.follower import HumanFollower
+
+NAME = "follow"
+NEEDS_HUMANS = True
+SUCCESS_M = 2.0
+FR_BAND_M = (1.0, 2.5)
+TARGET_PATH_M = (6.0, 18.0)
+WALK_SPEED_M = (0.08, 0.12)  # per agent step: under the 0.15 m cap, so a robot that also turns keeps up
+
+
+def instruction(rng, avatar) -> str:
+    short = f"{avatar.sex} in {avatar.top_color}"
+    return pick(rng, [f"Follow the {avatar.description}.", f"Stay behind the {short}.",
+                      f"Keep following the {avatar.description}.", f"Walk after the {short}.",
+                      f"Follow the {short} wherever they go."])
+
+
+def _walk(navmap, reachable, rng, length_m) -> np.ndarray | None:
+    """A path of about length_m through random waypoints, resampled to per-step poses."""
+    ii, jj = np.nonzero(reachable)
+    if len(ii) == 0:
+        return None
+    k = int(rng.integers(len(ii)))
+    pts = [navmap.frame.to_world(int(ii[k]), int(jj[k]))]
+    total = 0.0
+    for _ in range(8):
+        if total >= length_m[0]:
+            break
+        k = int(rng.integers(len(ii)))
+        nxt = navmap.frame.to_world(int(ii[k]), int(jj[k]))
+        if math.dist(nxt, pts[-1]) < 2.0:
+            continue
+        leg = plan_path(navmap, pts[-1], nxt, int(rng.integers(2**31)))
+        if leg is None:
+            continue
+        seg = sum(math.dist(a, b) for a, b in zip(leg, leg[1:]))
+        if total + seg > length_m[1]:
+            continue
+        pts += leg[1:]
+        total += seg
+    if total < length_m[0]:
+        return None
+    track = resample(pts, float(rng.uniform(*WALK_SPEED_M)))
+    return track if navmap.free_points(track[:, 0], track[:, 1]).all() else None
+
+
+def human_state(track: np.ndarray, t: int) -> tuple[float, float, float, float]:
+    """(x, y, yaw, gait phase) of a human at agent step t: it stands still after its path."""
+    k = min(t, len(track) - 1)
+    moving = t < len(track) - 1
+    return float(track[k, 0]), float(track[k, 1]), float(track[k, 2]), (k * 1.1 if moving else 0.0)
+
+
+def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodiment: Embodiment,
+                 max_steps: int = 500, expert: str = "default") -> EpisodePlan:
+    spec = ctx.spec
+    navmap = ctx.navmap(embodiment.radius)
+    walk_map = ctx.navmap(max(HUMAN_RADIUS_M, embodiment.radius) + 0.05)  # humans go where the robot can follow
+    reachable = main_component(navmap) & main_component(walk_map)
+    area = sum(r.area for r in spec.rooms)
+    n = int(np.clip(round(area / 15.0), 2, 6))
+    chosen = [AVATARS[int(k)] for k in rng.choice(len(AVATARS), size=n, replace=False)]
+    target = chosen[0]
+    tracks = {}
+    for a in chosen:
+        for _ in range(3):
+            track = _walk(walk_map, reachable, rng, TARGET_PATH_M if a is target else (3.0, 12.0))
+            if track is not None:
+                break
+        else:
+            raise EpisodeSamplingError("no walking path for a human")
+        tracks[a.key] = track
+    t0 = tracks[target.key][0]
+    start = None
+    for back in (1.5, 1.2, 1.8, 1.0):
+        for dyaw in (0.0, 0.4, -0.4, 0.8, -0.8):
+            bx = t0[0] - math.cos(t0[2] + dyaw) * back
+            by = t0[1] - math.sin(t0[2] + dyaw) * back
+            if navmap.is_free(bx, by):
+                face = math.atan2(t0[1] - by, t0[0] - bx)
+                start = Pose(bx, by, math.remainder(round(face / TURN_RAD) * TURN_RAD, 2 * math.pi))
+                break
+        if start:
+            break
+    if start is None:
+        raise EpisodeSamplingError("no free start behind the target")
+    follower = HumanFollower(navmap)
+    actions, poses, pose = [], [], start
+    states: dict[str, list] = {a.key: [] for a in chosen}
+    fr_hits, robot_hits, human_hits = 0, 0, 0
+    target_track = tracks[target.key]
+    limit = min(max_steps, len(target_track) + 150)
+    reach = navmap.radius + HUMAN_RADIUS_M
+    for t in range(limit):
+        for a in chosen:
+            states[a.key].append(human_state(tracks[a.key], t))
+        tx, ty, tyaw, _ = states[target.key][-1]
+        others_next = np.array([human_state(tracks[a.key], t + 1)[:2] for a in chosen])
+        done = t >= len(target_track) - 1
+        speed = float(np.hypot(*(target_track[1, :2] - target_track[0, :2]))) if len(target_track) > 1 else 0.1
+        lag = int(math.ceil(1.5 / max(speed, 1e-3)))
+        trail = tuple(target_track[max(min(t, len(target_track) - 1) - lag, 0), :2])
+        action = follower.act(pose, np.array([tx, ty, tyaw]), others_next, done, trail)
+        dist = math.hypot(tx - pose.x, ty - pose.y)
+        rel = abs(math.remainder(math.atan2(ty - pose.y, tx - pose.x) - pose.yaw, 2 * math.pi))
+        in_view = rel <= math.radians(embodiment.hfov_deg) / 2 and _clear(navmap, pose, (tx, ty))
+        fr_hits += FR_BAND_M[0] <= dist <= FR_BAND_M[1] and in_view
+        actions.append(int(action))
+        poses.append(pose)
+        if action == Action.STOP:
+            break
+        new, _ = step(pose, action, navmap)
+        near_next = np.hypot(others_next[:, 0] - new.x, others_next[:, 1] - new.y) < reach
+        if near_next.any():
+            if action == Action.FORWARD:
+                robot_hits += 1
+            else:
+                human_hits += 1
+        pose = new
+    final = poses[-1]
+    tx, ty = states[target.key][-1][:2]
+    dist = math.hypot(tx - final.x, ty - final.y)
+    rel = abs(math.remainder(math.atan2(ty - final.y, tx - final.x) - final.yaw, 2 * math.pi))
+    stopped = actions[-1] == Action.STOP
+    success = bool(stopped and dist <= SUCCESS_M and rel <= math.radians(45))
+    eid = meta["episode_id"]
+    return EpisodePlan(
+        episode_id=eid, task=NAME, source=meta["source"], split=meta["split"], index=meta["index"],
+        scene_seed=spec.seed, embodiment=embodiment, actions=actions, poses=poses,
+        instructions=[InstructionText(f"{eid}-gen", "generated", "follow", instruction(rng, target))],
+        goal={"type": "human", "target": target.key, "description": target.description,
+              "humans": [a.key for a in chosen]},
+        success=success,
+        metrics={"path_length": path_length(poses), "geodesic_distance": 0.0, "spl": 0.0, "distance_to_goal": dist,
+                 "following_rate": fr_hits / len(actions), "robot_collisions": robot_hits,
+                 "human_collisions": human_hits, "steps": len(actions), "stopped": stopped},
+        expert="human-follower",
+        extra={"humans": {k: [list(s) for s in v] for k, v in states.items()}},
+    )
+
+
+def _clear(navmap, pose, point) -> bool:
+    """A clear line of sight to a human: walls and tall furniture block it; the last 0.3 m
+    (the human's own body and the cells beside it) do not."""
+    fr = navmap.frame
+    d = math.dist((pose.x, pose.y), point)
+    if d <= 0.3:
+        return True
+    t = np.linspace(0, (d - 0.3) / d, max(int(d / (fr.cell * 0.5)), 1) + 1)
+    i = np.clip(np.floor((pose.y + t * (point[1] - pose.y) - fr.y0) / fr.cell).astype(np.int64), 0, fr.shape[0] - 1)
+    j = np.clip(np.floor((pose.x + t * (point[0] - pose.x) - fr.x0) / fr.cell).astype(np.int64), 0, fr.shape[1] - 1)
+    return not (navmap.view_blockers[i, j] > 0).any()

@@ -1,0 +1,120 @@
+"""The human-tracking local planner for the following task.
+
+Each step it knows where every human is. Far from the target, its goal is a point 1.5 m
+behind the target (along the target's heading) and it moves by the same primitive search
+as every other expert, on a geodesic field refreshed every few steps; primitives that would
+end within reach of any human (where they will be next step) are forbidden, so the robot
+never moves into a human. Inside the band (<= 2 m) it turns to face the target rather than
+stepping closer, and steps forward only to close in beyond 1.5 m. It STOPs only once the
+target has reached its last waypoint, while facing it within 2 m.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from datagen.world.actions import Action, Pose, forward_many, step
+from datagen.world.humans import HUMAN_RADIUS_M
+from datagen.world.navmap import NavMap
+from experts.geodesic import PRIMITIVES, GeodesicFollower
+
+BAND_M = 2.0
+CLOSE_M = 1.5
+BEHIND_M = 1.5
+FACING_RAD = math.radians(20)
+REFRESH_STEPS = 3
+
+
+class HumanFollower:
+    def __init__(self, navmap: NavMap):
+        self.navmap = navmap
+        self.follower = GeodesicFollower(navmap)
+        self._field, self._field_age = None, REFRESH_STEPS
+
+    def _too_close(self, x: np.ndarray, y: np.ndarray, humans: np.ndarray) -> np.ndarray:
+        if len(humans) == 0:
+            return np.zeros(len(x), bool)
+        reach = self.navmap.radius + HUMAN_RADIUS_M + 0.05
+        d = np.hypot(x[:, None] - humans[None, :, 0], y[:, None] - humans[None, :, 1])
+        return (d < reach).any(axis=1)
+
+    def forward_is_safe(self, pose: Pose, humans_next: np.ndarray) -> bool:
+        xs, ys, _ = forward_many(pose[0], pose[1], np.array([pose[2]]), self.navmap)
+        return not self._too_close(xs, ys, humans_next)[0]
+
+    def act(self, pose: Pose, target: np.ndarray, humans_next: np.ndarray, target_done: bool,
+            trail: tuple[float, float] | None = None) -> Action:
+        """target: (x, y, yaw) now; humans_next: (N, 2) every human's position next step;
+        trail: where the target was about 1.5 m of walking ago (the goal when given: the
+        target's own path is free and leads where it went)."""
+        dx, dy = target[0] - pose[0], target[1] - pose[1]
+        dist = math.hypot(dx, dy)
+        rel = math.remainder(math.atan2(dy, dx) - pose[2], 2 * math.pi)
+        turn = Action.TURN_LEFT if rel > 0 else Action.TURN_RIGHT
+        if dist <= BAND_M and self._open_line(pose, target, dist):
+            if abs(rel) > FACING_RAD:
+                return turn
+            if target_done:
+                return Action.STOP
+            moved = forward_many(pose[0], pose[1], np.array([pose[2]]), self.navmap)
+            if dist > CLOSE_M and not moved[2][0] and self.forward_is_safe(pose, humans_next):
+                return Action.FORWARD
+            # wait, facing the target: the turn that keeps it nearest the centre of view
+            left = abs(math.remainder(rel - math.radians(30), 2 * math.pi))
+            right = abs(math.remainder(rel + math.radians(30), 2 * math.pi))
+            return Action.TURN_LEFT if left <= right else Action.TURN_RIGHT
+        if self._open_line(pose, target, dist):  # in sight: close in along the line of sight
+            k = (dist - CLOSE_M) / dist
+            goal = (pose[0] + k * dx, pose[1] + k * dy)
+            if not self.navmap.is_free(*goal):
+                goal = self._goal(target)
+        elif trail is not None and self.navmap.is_free(*trail):  # out of sight: where it walked
+            goal = trail
+        else:
+            goal = self._goal(target)
+        if self._field is None or self._field_age >= REFRESH_STEPS:
+            key = ("follow", round(goal[0], 2), round(goal[1], 2))
+            self._field = self.navmap.geodesic_field(self.navmap.point_goal(*goal), key)
+            self._field_age = 0
+        self._field_age += 1
+        scores = self.follower.scores(self._field, pose)
+        p = pose
+        yaws = {0: pose[2]}
+        for k in range(1, 7):
+            p, _ = step(p, Action.TURN_LEFT, self.navmap)
+            yaws[k] = p[2]
+        p = pose
+        for k in range(1, 6):
+            p, _ = step(p, Action.TURN_RIGHT, self.navmap)
+            yaws[-k] = p[2]
+        xs, ys, _ = forward_many(pose[0], pose[1], np.array([yaws[k] for k in PRIMITIVES]), self.navmap)
+        scores = np.where(self._too_close(xs, ys, humans_next), -np.inf, scores)
+        if not np.isfinite(scores).any():
+            return turn
+        k = PRIMITIVES[int(np.argmax(scores))]
+        if k == 0:
+            return Action.FORWARD
+        return Action.TURN_LEFT if k > 0 else Action.TURN_RIGHT
+
+    def _open_line(self, pose: Pose, target: np.ndarray, dist: float) -> bool:
+        """No wall or furniture between the robot and the target (short of its last 0.3 m):
+        else it is not "near", whatever the straight distance."""
+        if dist < 0.4:
+            return True
+        fr = self.navmap.frame
+        t = np.linspace(0.0, (dist - 0.3) / dist, max(int(dist / 0.025), 2))
+        i = np.floor((pose[1] + t * (target[1] - pose[1]) - fr.y0) / fr.cell).astype(np.int64)
+        j = np.floor((pose[0] + t * (target[0] - pose[0]) - fr.x0) / fr.cell).astype(np.int64)
+        i, j = np.clip(i, 0, fr.shape[0] - 1), np.clip(j, 0, fr.shape[1] - 1)
+        return not bool(self.navmap.occ[i, j].any())
+
+    def _goal(self, target: np.ndarray) -> tuple[float, float]:
+        """A free point 1.5 m behind the target, else nearer, else the target itself."""
+        for back in (BEHIND_M, 1.0, 0.5, 0.0):
+            gx = target[0] - math.cos(target[2]) * back
+            gy = target[1] - math.sin(target[2]) * back
+            if self.navmap.is_free(gx, gy):
+                return gx, gy
+        return float(target[0]), float(target[1])
