@@ -55,8 +55,10 @@ class GeodesicFollower:
         spare = self.navmap.clearance_points(xs, ys) - self.navmap.radius
         low = np.maximum(0.0, p.clearance_m - spare) / p.clearance_m
         turns = np.abs(np.array(PRIMITIVES))
-        out = (self.distance(field, pose) - d - p.turn_penalty_m * turns - p.collision_penalty_m * hit
-               - p.clearance_penalty_m * low)
+        here = self.distance(field, pose)
+        if not np.isfinite(here):  # cut off from the goal (a moving goal can do that): gains are moot
+            here = 0.0
+        out = here - d - p.turn_penalty_m * turns - p.collision_penalty_m * hit - p.clearance_penalty_m * low
         return np.where(np.isfinite(d), out, -np.inf)
 
     def best_primitive(self, field: np.ndarray, pose: Pose) -> int:

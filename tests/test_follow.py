@@ -12,7 +12,6 @@ from datagen.episode import SceneContext
 from datagen.runner import plan_one, scene_seed
 from datagen.world import scenegen
 from datagen.world.humans import AVATARS, HUMAN_RADIUS_M, avatar_parts
-from datagen.world.navmap import NavMap
 from datagen.world.palette import COLORS
 from datagen.world.sim import Sim
 from tests.conftest import rollout

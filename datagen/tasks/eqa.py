@@ -20,7 +20,7 @@ from datagen.episode import EpisodePlan, InstructionText, SceneContext
 from datagen.errors import EpisodeSamplingError
 from datagen.language.words import noun
 from datagen.tasks.common import main_component, path_length, random_start, spl, viewpoint
-from datagen.world.actions import Action
+from datagen.world.actions import Action, step
 from datagen.world.sim import Embodiment
 from experts import visibility
 from experts.geodesic import GeodesicFollower, face
@@ -82,8 +82,6 @@ def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodi
     field = navmap.geodesic_field(navmap.point_goal(*view), ("point", round(view[0], 4), round(view[1], 4)))
     follower = GeodesicFollower(navmap)
     actions, poses, pose = [], [], start
-    from datagen.world.actions import step
-
     while len(actions) < max_steps:
         a = follower.act(field, pose)
         if a == Action.STOP:

@@ -23,7 +23,7 @@ from datagen.errors import EpisodeSamplingError
 from datagen.language.words import pick
 from datagen.tasks.common import main_component, path_length
 from datagen.world.actions import TURN_RAD, Action, Pose, step
-from datagen.world.humans import AVATARS, HUMAN_RADIUS_M, MAX_SPEED_M, plan_path, resample
+from datagen.world.humans import AVATARS, HUMAN_RADIUS_M, plan_path, resample
 from datagen.world.sim import Embodiment
 from experts.follower import HumanFollower
 
@@ -50,12 +50,14 @@ def _walk(navmap, reachable, rng, length_m) -> np.ndarray | None:
     k = int(rng.integers(len(ii)))
     pts = [navmap.frame.to_world(int(ii[k]), int(jj[k]))]
     total = 0.0
-    for _ in range(8):
+    for _ in range(16):
         if total >= length_m[0]:
             break
         k = int(rng.integers(len(ii)))
         nxt = navmap.frame.to_world(int(ii[k]), int(jj[k]))
-        if math.dist(nxt, pts[-1]) < 2.0:
+        # onward, not back: each waypoint farther from where the walk began (people walking
+        # somewhere rarely turn round, and a follower then keeps its place behind them)
+        if math.dist(nxt, pts[-1]) < 2.0 or math.dist(nxt, pts[0]) < math.dist(pts[-1], pts[0]) + 1.5:
             continue
         leg = plan_path(navmap, pts[-1], nxt, int(rng.integers(2**31)))
         if leg is None:

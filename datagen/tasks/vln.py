@@ -18,7 +18,7 @@ from datagen.episode import EpisodePlan, InstructionText, SceneContext
 from datagen.errors import EpisodeSamplingError
 from datagen.language import route
 from datagen.language.referring import landmarks
-from datagen.world.actions import TURN_RAD, Action, Pose
+from datagen.world.actions import Pose
 from datagen.world.navmap import NavMap
 from datagen.world.sim import Embodiment
 from datagen.tasks.common import main_component, random_start, viewpoint
@@ -112,6 +112,3 @@ def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodi
         expert="route-follower", extra={"legs": legs},
     )
 
-
-def _final_is_stop(actions) -> bool:
-    return bool(actions) and actions[-1] == Action.STOP

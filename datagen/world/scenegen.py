@@ -17,7 +17,7 @@ import numpy as np
 from datagen.errors import ConfigError
 from datagen.rng import make_rng
 from datagen.world import furniture, navmap
-from datagen.world.palette import FLOORS, WALL_PAINTS
+from datagen.world.palette import WALL_PAINTS
 from datagen.world.spec import Door, Light, Part, Room, SceneObject, SceneSpec, q
 
 WALL_HALF_M = 0.05  # each room's wall is 5 cm thick on its own side of the dividing line
