@@ -21,7 +21,7 @@ import numpy as np
 from datagen.world.actions import Action, Pose, step
 from datagen.world.navmap import NavMap
 from experts import visibility
-from experts.geodesic import GeodesicFollower, face
+from experts.geodesic import GeodesicFollower, face, finish_facing
 
 PRIOR_ROOM = {"toilet": "bathroom", "bed": "bedroom", "couch": "living room", "tv": "living room"}
 APPROACH_M = 0.8  # STOP region: within this of the footprint (success counts 1 m)
@@ -136,12 +136,7 @@ def shortest_to_instance(navmap: NavMap, instances: list, start: Pose, max_steps
         i, j = navmap.frame.to_cell(pose[0], pose[1])
         if region[i, j]:
             near = min(instances, key=lambda o: (o.distance_to(pose[0], pose[1]), o.id))
-            for a in face(navmap, pose, *near.pos):
-                actions.append(int(a))
-                poses.append(pose)
-                pose, _ = step(pose, a, navmap)
-            actions.append(int(Action.STOP))
-            poses.append(pose)
+            finish_facing(navmap, pose, *near.pos, actions, poses)
             return actions, poses, True, near.id
         a = int(follower.act(field, pose, stop_radius_m=-1.0))
         actions.append(a)

@@ -158,3 +158,14 @@ def face(navmap: NavMap, pose: Pose, x: float, y: float, tolerance_rad: float = 
         pose, _ = step(pose, a, navmap)
         turns.append(a)
     return turns
+
+
+def finish_facing(navmap: NavMap, pose: Pose, x: float, y: float, actions: list, poses: list) -> Pose:
+    """Append to a trajectory being built the turns that face (x, y), then STOP."""
+    for a in face(navmap, pose, x, y):
+        actions.append(int(a))
+        poses.append(pose)
+        pose, _ = step(pose, a, navmap)
+    actions.append(int(Action.STOP))
+    poses.append(pose)
+    return pose

@@ -23,7 +23,7 @@ from datagen.tasks.common import main_component, path_length, random_start, spl,
 from datagen.world.actions import Action, step
 from datagen.world.sim import Embodiment
 from experts import visibility
-from experts.geodesic import GeodesicFollower, face
+from experts.geodesic import GeodesicFollower, finish_facing
 
 NAME = "eqa"
 COLOR_CATEGORIES = ("chair", "couch", "tv", "toilet", "bed", "table", "cabinet", "fridge", "lamp", "shelf", "rug",
@@ -85,12 +85,7 @@ def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodi
     while len(actions) < max_steps:
         a = follower.act(field, pose)
         if a == Action.STOP:
-            for turn in face(navmap, pose, *obj.pos):
-                actions.append(int(turn))
-                poses.append(pose)
-                pose, _ = step(pose, turn, navmap)
-            actions.append(int(Action.STOP))
-            poses.append(pose)
+            finish_facing(navmap, pose, *obj.pos, actions, poses)
             break
         actions.append(int(a))
         poses.append(pose)
