@@ -1,7 +1,8 @@
 """The human-tracking local planner for the following task.
 
-Each step it knows where every human is. Far from the target, its goal is a point 1.5 m
-behind the target (along the target's heading) and it moves by the same primitive search
+Each step it knows where every human is and where the target has walked. Unless the target
+is near and in sight, its goal is the target's own trail, where it was 1.5 m of walking
+ago (free, and leading where the target went), and it moves by the same primitive search
 as every other expert, on a geodesic field refreshed every few steps; primitives that would
 end within reach of any human (where they will be next step) are forbidden, so the robot
 never moves into a human. Inside the band (<= 2 m) it turns to face the target rather than
@@ -65,12 +66,7 @@ class HumanFollower:
             left = abs(math.remainder(rel - math.radians(30), 2 * math.pi))
             right = abs(math.remainder(rel + math.radians(30), 2 * math.pi))
             return Action.TURN_LEFT if left <= right else Action.TURN_RIGHT
-        if self._open_line(pose, target, dist):  # in sight: close in along the line of sight
-            k = (dist - CLOSE_M) / dist
-            goal = (pose[0] + k * dx, pose[1] + k * dy)
-            if not self.navmap.is_free(*goal):
-                goal = self._goal(target)
-        elif trail is not None and self.navmap.is_free(*trail):  # out of sight: where it walked
+        if trail is not None and self.navmap.is_free(*trail):  # where it walked: free, and it leads on
             goal = trail
         else:
             goal = self._goal(target)
