@@ -197,6 +197,35 @@ def _run_export(args) -> int:
     return 0
 
 
+def _add_stats(sub) -> None:
+    p = sub.add_parser("stats", help="what a dataset holds: mix, lengths, label balance, expert quality, language",
+                       description="Summarize a dataset from its Parquet columns (no JPEG is decoded).")
+    p.add_argument("dir", nargs="?", type=Path, default=Path("data"), help="dataset root (default ./data)")
+    p.add_argument("--json", type=Path, help="write every figure as JSON")
+    p.add_argument("--plots", type=Path, help="write PNG plots into this directory (needs matplotlib)")
+    p.add_argument("--markdown", type=Path, help="write a one-page report embedding the plots")
+    p.set_defaults(run=_run_stats)
+
+
+def _run_stats(args) -> int:
+    import json
+
+    from datagen import stats
+
+    s = stats.compute(args.dir)
+    print(stats.render_table(s))
+    plots = stats.write_plots(s, args.plots) if args.plots else []
+    for p in plots:
+        print(f"wrote {p}")
+    if args.json:
+        args.json.write_text(json.dumps(s, indent=1, default=str) + "\n")
+        print(f"wrote {args.json}")
+    if args.markdown:
+        stats.write_markdown(s, args.markdown, plots)
+        print(f"wrote {args.markdown}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="datagen", description="Dataset factory for video vision-language-action navigation "
                                                  "models (Uni-NaVid style) on MuJoCo.")
@@ -206,6 +235,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_validate(sub)
     _add_view(sub)
     _add_export(sub)
+    _add_stats(sub)
     return parser
 
 
