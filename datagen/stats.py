@@ -173,6 +173,10 @@ def render_table(s: dict) -> str:
         extra = f"  FR {q['FR']:.2f} collisions {q['robot_collisions']}" if "FR" in q else ""
         lines.append(f"{task:<10} {t['episodes']:>8} {t['video_mean']:>6.1f} {t['episode_frames_mean']:>6.1f} "
                      f"{q['SR']:>5.2f} {q['SPL']:>5.2f} {pg:>8}  {ratio}{extra}")
+    if s.get("runs"):
+        lines += ["", "runs (dataset manifest): " + "; ".join(
+            f"{r['task']}/{r['source']} {r['config_hash']}" + (f" eval {r['eval']}" if r.get("eval") else "")
+            for r in s["runs"])]
     for name, lang in s["language"].items():
         top = ", ".join(w for w, _ in lang["top_words"][:12])
         lines += ["", f"language ({name}): {lang['instructions']} instructions, vocabulary {lang['vocabulary']}, "
