@@ -146,7 +146,7 @@ def _add_validate(sub) -> None:
                        description="Check every shard: manifest, schema version, file sizes and sha256, row counts, "
                                    "that every sample points at frames that exist and that every JPEG decodes. "
                                    "Exits 1 and names the shard, file and fault on any problem.")
-    p.add_argument("dir", nargs="?", type=Path, default=Path("data"), help="dataset root (default ./data)")
+    _dataset_arg(p)
     p.add_argument("--no-decode", action="store_true", help="skip decoding every JPEG (faster)")
     p.set_defaults(run=_run_validate)
 
@@ -165,7 +165,7 @@ def _run_validate(args) -> int:
 
 def _add_view(sub) -> None:
     p = sub.add_parser("view", help="write one episode as an mp4 with its instruction and actions drawn on it")
-    p.add_argument("dir", nargs="?", type=Path, default=Path("data"), help="dataset root (default ./data)")
+    _dataset_arg(p)
     p.add_argument("--episode", required=True, help="episode id (see episodes.parquet)")
     p.add_argument("--out", type=Path, required=True, help="output .mp4")
     p.add_argument("--fps", type=_pos_int, default=4)
@@ -182,7 +182,7 @@ def _run_view(args) -> int:
 def _add_export(sub) -> None:
     p = sub.add_parser("export", help="write a dataset in another format (mcap)",
                        description="Export a dataset: --format mcap writes one Foxglove-ready MCAP per shard.")
-    p.add_argument("dir", nargs="?", type=Path, default=Path("data"), help="dataset root (default ./data)")
+    _dataset_arg(p)
     p.add_argument("--format", required=True, choices=["mcap"], help="output format")
     p.add_argument("--out", type=Path, required=True, help="output directory")
     p.add_argument("--episodes", nargs="*", help="only these episode ids")
@@ -200,7 +200,7 @@ def _run_export(args) -> int:
 def _add_stats(sub) -> None:
     p = sub.add_parser("stats", help="what a dataset holds: mix, lengths, label balance, expert quality, language",
                        description="Summarize a dataset from its Parquet columns (no JPEG is decoded).")
-    p.add_argument("dir", nargs="?", type=Path, default=Path("data"), help="dataset root (default ./data)")
+    _dataset_arg(p)
     p.add_argument("--json", type=Path, help="write every figure as JSON")
     p.add_argument("--plots", type=Path, help="write PNG plots into this directory (needs matplotlib)")
     p.add_argument("--markdown", type=Path, help="write a one-page report embedding the plots")
@@ -224,6 +224,10 @@ def _run_stats(args) -> int:
         stats.write_markdown(s, args.markdown, plots)
         print(f"wrote {args.markdown}")
     return 0
+
+
+def _dataset_arg(p) -> None:
+    p.add_argument("dir", nargs="?", type=Path, default=Path("data"), help="dataset root (default ./data)")
 
 
 def build_parser() -> argparse.ArgumentParser:

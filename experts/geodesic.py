@@ -89,8 +89,7 @@ class RouteFollower:
     """Reaches each waypoint in turn (no STOP on the way) and STOPs at the last.
 
     `plan(start, max_steps)` runs the whole route on the navmap and returns the actions
-    and poses; it renders nothing. `next_actions(pose, leg, n)` is the relabeler's view:
-    the expert's next n actions from any state, toward the first waypoint not yet reached.
+    and poses; it renders nothing.
     """
 
     def __init__(self, navmap: NavMap, waypoints: list[Waypoint], params: FollowerParams = FollowerParams()):
@@ -132,18 +131,6 @@ class RouteFollower:
                 break
             pose, _ = step(pose, action, self.navmap)
         return actions, poses, legs, False
-
-    def next_actions(self, pose: Pose, leg: int, n: int = 4) -> list[int]:
-        """The expert's next n actions from `pose` (padded with STOP after STOP)."""
-        out = []
-        for _ in range(n):
-            if out and out[-1] == Action.STOP:
-                out.append(int(Action.STOP))
-                continue
-            action, leg = self.act(pose, leg)
-            out.append(int(action))
-            pose, _ = step(pose, action, self.navmap)
-        return out
 
 
 def face(navmap: NavMap, pose: Pose, x: float, y: float, tolerance_rad: float = math.radians(20)) -> list[Action]:

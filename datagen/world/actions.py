@@ -80,23 +80,3 @@ def forward_many(x: float, y: float, yaws: np.ndarray, navmap: FreeSpace):
     xs = np.where(first > 0, px[rows, last], x)
     ys = np.where(first > 0, py[rows, last], y)
     return xs, ys, hit
-
-
-def rollout(pose: Pose, actions, navmap: FreeSpace) -> tuple[list[Pose], int]:
-    """Apply actions in turn; returns the poses after each and the number of collisions."""
-    poses, hits = [], 0
-    for a in actions:
-        pose, hit = step(pose, int(a), navmap)
-        poses.append(pose)
-        hits += hit
-        if a == Action.STOP:
-            break
-    return poses, hits
-
-
-def to_tokens(actions) -> str:
-    return " ".join(TOKENS[int(a)] for a in actions)
-
-
-def as_array(actions) -> np.ndarray:
-    return np.asarray([int(a) for a in actions], dtype=np.int8)

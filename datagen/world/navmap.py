@@ -227,24 +227,12 @@ class NavMap:
             return None
         return self.spec.rooms[int(self.rooms[i, j])].id
 
-    def clearance_at(self, x: float, y: float) -> float:
-        i, j = self.frame.to_cell(x, y)
-        return float(self.clear_m[i, j]) if self.frame.inside(i, j) else 0.0
-
     @property
     def labels(self) -> np.ndarray:
         """Connected-component labels of the free space (cached)."""
         if "labels" not in self._fields:
             self._fields["labels"] = components(self.free)
         return self._fields["labels"]
-
-    def component_of(self, x: float, y: float) -> np.ndarray:
-        """bool grid of the free cells connected to (x, y)."""
-        labels = self.labels
-        i, j = self.frame.to_cell(x, y)
-        if not self.frame.inside(i, j) or labels[i, j] == 0:
-            return np.zeros_like(self.free)
-        return labels == labels[i, j]
 
     # -- geodesics -------------------------------------------------------------------------
     def geodesic_field(self, goal_mask: np.ndarray, key) -> np.ndarray:

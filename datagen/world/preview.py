@@ -14,7 +14,7 @@ import numpy as np
 from datagen.world import mjcf
 from datagen.world.actions import Pose
 from datagen.world.navmap import NavMap
-from datagen.world.palette import COLORS, rgba
+from datagen.world.palette import rgba
 from datagen.world.spec import SceneSpec
 
 ROOM_TINTS = {
@@ -129,5 +129,3 @@ def write_preview(spec: SceneSpec, out: Path, radius: float = 0.3, views: int = 
                 written.append(path)
     return written
 
-
-__all__ = ["draw_map", "room_views", "write_preview", "COLORS"]
