@@ -1,9 +1,9 @@
 """The human-tracking local planner for the following task.
 
 Each step it knows where every human is and where the target has walked. Unless the target
-is near and in sight, its goal is the target's own trail, where it was 1.5 m of walking
-ago (free, and leading where the target went), and it moves by the same primitive search
-as every other expert, on a geodesic field refreshed every few steps; primitives that would
+is near and in sight, its goal is the target itself (humans walk only where the robot fits,
+so the target stands on free cells; else where it was 1.5 m of walking ago), reached by the
+same primitive search as every other expert on a geodesic field refreshed every few steps; primitives that would
 end within reach of any human (where they will be next step) are forbidden, so the robot
 never moves into a human. Inside the band (<= 2 m) it turns to face the target rather than
 stepping closer, and steps forward only to close in beyond 1.5 m. It STOPs only once the
@@ -66,7 +66,9 @@ class HumanFollower:
             left = abs(math.remainder(rel - math.radians(30), 2 * math.pi))
             right = abs(math.remainder(rel + math.radians(30), 2 * math.pi))
             return Action.TURN_LEFT if left <= right else Action.TURN_RIGHT
-        if trail is not None and self.navmap.is_free(*trail):  # where it walked: free, and it leads on
+        if self.navmap.is_free(target[0], target[1]):  # the target itself, by the geodesic way round
+            goal = (float(target[0]), float(target[1]))
+        elif trail is not None and self.navmap.is_free(*trail):  # else where it walked
             goal = trail
         else:
             goal = self._goal(target)
