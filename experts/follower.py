@@ -12,6 +12,7 @@ target has reached its last waypoint, while facing it within 2 m.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -48,8 +49,8 @@ class HumanFollower:
     def act(self, pose: Pose, target: np.ndarray, humans_next: np.ndarray, target_done: bool,
             trail: tuple[float, float] | None = None) -> Action:
         """target: (x, y, yaw) now; humans_next: (N, 2) every human's position next step;
-        trail: where the target was about 1.5 m of walking ago (the goal when given: the
-        target's own path is free and leads where it went)."""
+        trail: where the target was about 1.5 m of walking ago."""
+        self._pose_xy = (pose[0], pose[1])
         dx, dy = target[0] - pose[0], target[1] - pose[1]
         dist = math.hypot(dx, dy)
         rel = math.remainder(math.atan2(dy, dx) - pose[2], 2 * math.pi)
@@ -73,8 +74,7 @@ class HumanFollower:
         else:
             goal = self._goal(target)
         if self._field is None or self._field_age >= REFRESH_STEPS:
-            key = ("follow", round(goal[0], 2), round(goal[1], 2))
-            self._field = self.navmap.geodesic_field(self.navmap.point_goal(*goal), key)
+            self._field = self._field_around_humans(goal, target, humans_next)
             self._field_age = 0
         self._field_age += 1
         scores = self.follower.scores(self._field, pose)
@@ -95,6 +95,27 @@ class HumanFollower:
         if k == 0:
             return Action.FORWARD
         return Action.TURN_LEFT if k > 0 else Action.TURN_RIGHT
+
+    def _field_around_humans(self, goal, target: np.ndarray, humans: np.ndarray) -> np.ndarray:
+        """A geodesic field to the goal in which the other humans are obstacles, so a person
+        standing in a doorway is walked around, not pushed against."""
+        others = [h for h in humans if math.hypot(h[0] - target[0], h[1] - target[1]) > 0.3]
+        nm = self.navmap
+        if not others:
+            return nm.geodesic_field(nm.point_goal(*goal), ("follow", round(goal[0], 2), round(goal[1], 2)))
+        cx, cy = nm._centres()
+        blocked = np.zeros(nm.frame.shape, bool)
+        reach = nm.radius + HUMAN_RADIUS_M + 0.05
+        for hx, hy in others:
+            blocked |= (cx - hx) ** 2 + (cy - hy) ** 2 <= reach ** 2
+        around = dataclasses.replace(nm, free=nm.free & ~blocked, _fields={})
+        goal_mask = around.point_goal(*goal)
+        if not (goal_mask & around.free).any():
+            return nm.geodesic_field(nm.point_goal(*goal), ("follow", round(goal[0], 2), round(goal[1], 2)))
+        field = around.geodesic_field(goal_mask, "goal")
+        if not np.isfinite(around.distance(field, *self._pose_xy)):  # boxed in by people: ignore them
+            return nm.geodesic_field(nm.point_goal(*goal), ("follow", round(goal[0], 2), round(goal[1], 2)))
+        return field
 
     def _open_line(self, pose: Pose, target: np.ndarray, dist: float) -> bool:
         """No wall or furniture between the robot and the target (short of its last 0.3 m):
