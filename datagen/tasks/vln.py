@@ -31,16 +31,24 @@ RXR_SHARE = 0.3
 LEG_M = (1.5, 9.0)
 OUTWARD_M = 1.0  # each landmark at least this much farther (geodesically) from the start than the last
 ATTEMPTS = 30
+RXR_ATTEMPTS = 8
 
 
-def _chain(ctx: SceneContext, navmap: NavMap, reachable, start: Pose, rng, style: str):
-    (n_lo, n_hi), (len_lo, len_hi) = STYLES[style]
-    refs = landmarks(ctx.spec)
+def _views(ctx: SceneContext, navmap: NavMap, reachable) -> tuple[dict, dict]:
+    """Every landmark's reference and viewpoint for this robot radius (once per episode)."""
+    if "landmarks" not in ctx.cache:  # references depend on the scene only
+        ctx.cache["landmarks"] = landmarks(ctx.spec)
+    refs = ctx.cache["landmarks"]
     views = {}
     for oid in refs:
         v = viewpoint(navmap, ctx.spec.object(oid), reachable)
         if v is not None:
             views[oid] = v
+    return refs, views
+
+
+def _chain(ctx: SceneContext, navmap: NavMap, start: Pose, rng, style: str, refs: dict, views: dict):
+    (n_lo, n_hi), (len_lo, len_hi) = STYLES[style]
     n = int(rng.integers(n_lo, n_hi + 1))
     cur, cur_room, chosen, total = (start.x, start.y), navmap.room_at(start.x, start.y), [], 0.0
     ids_all = sorted(views)
@@ -77,11 +85,12 @@ def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodi
     """Sample and solve one VLN episode on the navmap (nothing rendered)."""
     navmap = ctx.navmap(embodiment.radius)
     reachable = main_component(navmap)
+    refs, views = _views(ctx, navmap, reachable)
     wanted = "rxr" if rng.random() < RXR_SHARE else "r2r"
     for attempt in range(ATTEMPTS):
-        style = wanted if attempt < ATTEMPTS - 5 else "r2r"  # a small apartment may hold no RxR route
+        style = wanted if attempt < RXR_ATTEMPTS else "r2r"  # a small apartment may hold no RxR route
         start = random_start(navmap, reachable, rng)
-        chain = _chain(ctx, navmap, reachable, start, rng, style)
+        chain = _chain(ctx, navmap, start, rng, style, refs, views)
         if chain is not None:
             break
     else:
