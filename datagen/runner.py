@@ -310,17 +310,23 @@ def run(config: RolloutConfig, shards: int, root: Path, workers: int = 1, resume
     prepare_output(root)
     t0 = time.perf_counter()
     with OutputLock(root):
-        _clear_temp(root)
-        todo, skipped = [], []
-        for k in range(shards):
-            done = shard_is_done(root, config, k)
-            if done and not resume:
-                raise StoreError(f"{root} already holds shard {shard_name(config, k)} of this config; "
-                                 "pass --resume to finish that run, or choose another --out")
-            (skipped if done else todo).append(k)
-        _record_run(root, config, command)
-        for k in skipped:  # a resumed shard may have landed before its manifest entry
-            _record_shard(root, json.loads((layout.shard_dir(root, shard_name(config, k)) / layout.SHARD_MANIFEST).read_text()))
+        if workers == 1:
+            _Planner.get()  # spawn the planner now: its start-up overlaps the checks below
+        try:
+            _clear_temp(root)
+            todo, skipped = [], []
+            for k in range(shards):
+                done = shard_is_done(root, config, k)
+                if done and not resume:
+                    raise StoreError(f"{root} already holds shard {shard_name(config, k)} of this config; "
+                                     "pass --resume to finish that run, or choose another --out")
+                (skipped if done else todo).append(k)
+            _record_run(root, config, command)
+            for k in skipped:  # a resumed shard may have landed before its manifest entry
+                _record_shard(root, json.loads((layout.shard_dir(root, shard_name(config, k)) / layout.SHARD_MANIFEST).read_text()))
+        except BaseException:
+            close_planner()
+            raise
         bar = _bar(len(todo) * config.episodes_per_shard, progress_bar)
         frames_done = [0]
 
