@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from datagen.world.actions import Action, Pose, forward_many, step
+from datagen.world.actions import Action, Pose, forward_many
 from datagen.world.humans import HUMAN_RADIUS_M
 from datagen.world.navmap import NavMap
 from experts.geodesic import PRIMITIVES, GeodesicFollower
@@ -77,17 +77,9 @@ class HumanFollower:
             self._field = self._field_around_humans(goal, target, humans_next)
             self._field_age = 0
         self._field_age += 1
-        scores = self.follower.scores(self._field, pose)
-        p = pose
-        yaws = {0: pose[2]}
-        for k in range(1, 7):
-            p, _ = step(p, Action.TURN_LEFT, self.navmap)
-            yaws[k] = p[2]
-        p = pose
-        for k in range(1, 6):
-            p, _ = step(p, Action.TURN_RIGHT, self.navmap)
-            yaws[-k] = p[2]
-        xs, ys, _ = forward_many(pose[0], pose[1], np.array([yaws[k] for k in PRIMITIVES]), self.navmap)
+        ends = self.follower.endpoints(pose)
+        xs, ys, _ = ends
+        scores = self.follower.scores(self._field, pose, ends)
         scores = np.where(self._too_close(xs, ys, humans_next), -np.inf, scores)
         if not np.isfinite(scores).any():
             return turn

@@ -41,16 +41,21 @@ class GeodesicFollower:
     def distance(self, field: np.ndarray, pose: Pose) -> float:
         return self.navmap.distance(field, pose[0], pose[1])
 
-    def scores(self, field: np.ndarray, pose: Pose) -> np.ndarray:
-        """Geodesic gain of every primitive from pose, less its penalties (order: PRIMITIVES)."""
-        p = self.params
-        yaws, turned = [], {0: pose}
-        for k in range(1, 7):  # the turned poses, made by the action model one turn at a time
+    def endpoints(self, pose: Pose) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Where each primitive ends (xs, ys, collided), order: PRIMITIVES. The turned
+        headings are made by the action model one turn at a time."""
+        turned = {0: pose}
+        for k in range(1, 7):
             turned[k], _ = step(turned[k - 1], Action.TURN_LEFT, self.navmap)
             if k < 6:
                 turned[-k], _ = step(turned[-(k - 1)], Action.TURN_RIGHT, self.navmap)
         yaws = np.array([turned[k][2] for k in PRIMITIVES])
-        xs, ys, hit = forward_many(pose[0], pose[1], yaws, self.navmap)
+        return forward_many(pose[0], pose[1], yaws, self.navmap)
+
+    def scores(self, field: np.ndarray, pose: Pose, ends=None) -> np.ndarray:
+        """Geodesic gain of every primitive from pose, less its penalties (order: PRIMITIVES)."""
+        p = self.params
+        xs, ys, hit = self.endpoints(pose) if ends is None else ends
         d = self.navmap.distances(field, xs, ys)
         spare = self.navmap.clearance_points(xs, ys) - self.navmap.radius
         low = np.maximum(0.0, p.clearance_m - spare) / p.clearance_m

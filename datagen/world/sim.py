@@ -202,8 +202,8 @@ class Sim:
         shown = self.visible(pose) if self.cull else np.ones(self.model.ngeom, bool)
         self.model.geom_group[:] = np.where(shown & ~self._parked, self._group, HIDDEN_GROUP)
 
-    def render(self, pose: Pose, camera_height: float | None = None) -> np.ndarray:
-        """uint8 HxWx3 egocentric RGB at `pose`."""
+    def _draw(self, pose: Pose, camera_height: float | None) -> np.ndarray:
+        """Place the agent, cull, draw, read back: uint8 HxWx3 in image row order."""
         self.place_agent(pose, camera_height)
         self._groups(pose)
         mujoco.mjv_updateScene(self.model, self.data, self.option, None, self._camera, mujoco.mjtCatBit.mjCAT_ALL,
@@ -215,6 +215,10 @@ class Sim:
         mujoco.mjr_readPixels(out, None, self._rect, self._context)
         return np.ascontiguousarray(out[::-1])  # OpenGL rows run bottom-up
 
+    def render(self, pose: Pose, camera_height: float | None = None) -> np.ndarray:
+        """uint8 HxWx3 egocentric RGB at `pose`."""
+        return self._draw(pose, camera_height)
+
     def object_of_geom(self) -> list[str | None]:
         """Object id of each geom (None for walls, floors, the agent)."""
         if not hasattr(self, "_geom_objects"):
@@ -225,22 +229,14 @@ class Sim:
     def segment(self, pose: Pose, camera_height: float | None = None) -> np.ndarray:
         """int32 HxW: the geom id seen at each pixel (-1 where nothing is). A second pass:
         render it small. Map ids to objects with `object_of_geom()`."""
-        self.place_agent(pose, camera_height)
-        self._groups(pose)
-        mujoco.mjv_updateScene(self.model, self.data, self.option, None, self._camera, mujoco.mjtCatBit.mjCAT_ALL,
-                               self._scene)
-        self._scene.flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = 1
-        self._scene.flags[mujoco.mjtRndFlag.mjRND_IDCOLOR] = 1
+        flags = (mujoco.mjtRndFlag.mjRND_SEGMENT, mujoco.mjtRndFlag.mjRND_IDCOLOR)
+        for f in flags:
+            self._scene.flags[f] = 1
         try:
-            make_gl_current()
-            mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._context)
-            mujoco.mjr_render(self._rect, self._scene, self._context)
-            rgb = np.empty((self.height, self.width, 3), np.uint8)
-            mujoco.mjr_readPixels(rgb, None, self._rect, self._context)
+            seg = self._draw(pose, camera_height).astype(np.int64)
         finally:
-            self._scene.flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = 0
-            self._scene.flags[mujoco.mjtRndFlag.mjRND_IDCOLOR] = 0
-        seg = rgb[::-1].astype(np.int64)
+            for f in flags:
+                self._scene.flags[f] = 0
         segid = seg[..., 0] + seg[..., 1] * 256 + seg[..., 2] * 65536 - 1
         lut = np.full(self._scene.ngeom + 1, -1, np.int32)
         for k in range(self._scene.ngeom):
