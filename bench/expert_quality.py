@@ -2,7 +2,7 @@
 
 Follow: SR, following rate, collisions. ObjectNav: SR, SPL and mean path-length ratio (path / shortest geodesic to the nearest
 instance) for the frontier explorer and for the straight-line expert; EQA: SR and the
-question-type and answer distributions. Usage: python bench/expert_quality.py [--episodes 100]
+question-type and answer distributions. Usage: python bench/expert_quality.py [--episodes 100] [--task follow]
 """
 
 from __future__ import annotations
@@ -37,20 +37,36 @@ def run(task: str, n: int, expert: str = "default"):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--episodes", type=int, default=100)
+    ap.add_argument("--task", choices=("all", "objectnav", "follow", "eqa"), default="all")
     args = ap.parse_args()
+    if args.task in ("all", "objectnav"):
+        objectnav(args.episodes)
+    if args.task in ("all", "follow"):
+        follow(args.episodes)
+    if args.task in ("all", "eqa"):
+        eqa(args.episodes)
+
+
+def objectnav(n: int) -> None:
     for expert in ("default", "shortest"):
-        plans, unsampled = run("objectnav", args.episodes, expert)
+        plans, unsampled = run("objectnav", n, expert)
         ok = [p for p in plans if p.success]
         print(f"objectnav expert={expert:8s}: {len(plans)} episodes ({unsampled} unsampled), "
               f"SR {np.mean([p.success for p in plans]):.3f}, SPL {np.mean([p.metrics['spl'] for p in plans]):.3f}, "
               f"path/shortest {np.mean([p.metrics['path_ratio'] for p in ok]):.2f}, "
               f"steps {np.mean([p.metrics['steps'] for p in plans]):.0f}")
-    plans, unsampled = run("follow", args.episodes)
+
+
+def follow(n: int) -> None:
+    plans, unsampled = run("follow", n)
     m = [p.metrics for p in plans]
     print(f"follow: {len(plans)} episodes ({unsampled} unsampled), SR {np.mean([p.success for p in plans]):.3f}, "
           f"FR {np.mean([x['following_rate'] for x in m]):.3f}, robot-caused collisions "
           f"{sum(x['robot_collisions'] for x in m)}, human-caused contacts {sum(x['human_collisions'] for x in m)}")
-    plans, unsampled = run("eqa", args.episodes)
+
+
+def eqa(n: int) -> None:
+    plans, unsampled = run("eqa", n)
     types = collections.Counter(p.goal["question_type"] for p in plans)
     answers = collections.defaultdict(collections.Counter)
     for p in plans:

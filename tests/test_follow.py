@@ -10,6 +10,7 @@ import pytest
 from datagen.config import RolloutConfig
 from datagen.episode import SceneContext
 from datagen.runner import plan_one, scene_seed
+from datagen.tasks.follow import APART_M
 from datagen.world import scenegen
 from datagen.world.humans import AVATARS, HUMAN_RADIUS_M, avatar_parts
 from datagen.world.palette import COLORS
@@ -80,6 +81,10 @@ def test_humans_are_distinct_and_walk_only_where_free(follow_plans):
                 assert walk.is_free(x, y), (plan.episode_id, key)
                 assert math.hypot(x2 - x, y2 - y) <= 0.15 + 1e-9
         assert plan.metrics["robot_collisions"] == 0
+        walks = [np.array(v)[:, :2] for v in plan.extra["humans"].values()]  # nobody walks through anybody
+        for i, a in enumerate(walks):
+            for b in walks[i + 1:]:
+                assert np.hypot(*(a - b).T).min() >= APART_M
 
 
 def test_follow_rollout_validates(tmp_path):

@@ -1,13 +1,14 @@
 """Human following: "Follow the man in the blue t-shirt." among 2-6 walking humans.
 
 Episode: humans by scene area (one per 15 m2, 2-6), distinct avatars (so descriptions
-single the target out), each walking an OMPL path between random waypoints at a steady
-0.08-0.12 m per agent step; the target's path is 6-18 m. The robot starts 1.5 m behind the
+single the target out), each walking an OMPL path between random waypoints in the open at a
+steady 0.08-0.12 m per agent step, never within 0.75 m of another human at the same step
+(a human with no such walk is left out); the target's path is 6-18 m. The robot starts 1.5 m behind the
 target, facing it. The expert is `experts.follower.HumanFollower`. Success: STOP within
 2 m of the target, facing it (within 45 degrees), after the target's last waypoint.
 
 Following rate (FR): the share of steps at which the target is 1-2.5 m away and in view
-(inside the horizontal field of view, clear line of sight). Collisions are counted apart:
+(`experts.follower.sees`: inside the horizontal field of view, clear line of sight). Collisions are counted apart:
 robot-caused (the robot's move ends within reach of a human; the expert never does this)
 and human-caused (a human walks into the robot's reach while the robot turns or waits).
 """
@@ -25,13 +26,15 @@ from datagen.tasks.common import main_component, path_length
 from datagen.world.actions import TURN_RAD, Action, Pose, step
 from datagen.world.humans import AVATARS, HUMAN_RADIUS_M, plan_path, resample
 from datagen.world.sim import Embodiment
-from experts.follower import HumanFollower
+from experts.follower import BAND_M as FR_BAND_M
+from experts.follower import HORIZON, HumanFollower, sees
 
 NAME = "follow"
 NEEDS_HUMANS = True
 SUCCESS_M = 2.0
-FR_BAND_M = (1.0, 2.5)
 TARGET_PATH_M = (6.0, 18.0)
+APART_M = 2 * HUMAN_RADIUS_M + 0.25
+OPEN_M = (0.8, 0.6, 0.0)  # waypoints this far from walls, the first that fits: humans never stop in doorways
 WALK_SPEED_M = (0.08, 0.12)  # per agent step: under the 0.15 m cap, so a robot that also turns keeps up
 
 
@@ -42,9 +45,10 @@ def instruction(rng, avatar) -> str:
                       f"Follow the {short} wherever they go."])
 
 
-def _walk(navmap, reachable, rng, length_m) -> np.ndarray | None:
-    """A path of about length_m through random waypoints, resampled to per-step poses."""
-    ii, jj = np.nonzero(reachable)
+def _walk(navmap, reachable, rng, length_m, open_m: float) -> np.ndarray | None:
+    """A path of about length_m through random waypoints in the open (clearance >= open_m,
+    so a human never stops in a doorway), resampled to per-step poses."""
+    ii, jj = np.nonzero(reachable & (navmap.clear_m >= open_m))
     if len(ii) == 0:
         return None
     k = int(rng.integers(len(ii)))
@@ -73,6 +77,15 @@ def _walk(navmap, reachable, rng, length_m) -> np.ndarray | None:
     return track if navmap.free_points(track[:, 0], track[:, 1]).all() else None
 
 
+def _apart(a: np.ndarray, b: np.ndarray) -> bool:
+    """People do not walk through each other: two walks never come within APART_M at the
+    same step (either standing at its end once done)."""
+    n = max(len(a), len(b))
+    pa = a[np.minimum(np.arange(n), len(a) - 1), :2]
+    pb = b[np.minimum(np.arange(n), len(b) - 1), :2]
+    return bool((np.hypot(*(pa - pb).T) >= APART_M).all())
+
+
 def human_state(track: np.ndarray, t: int) -> tuple[float, float, float, float]:
     """(x, y, yaw, gait phase) of a human at agent step t: it stands still after its path."""
     k = min(t, len(track) - 1)
@@ -91,14 +104,23 @@ def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodi
     chosen = [AVATARS[int(k)] for k in rng.choice(len(AVATARS), size=n, replace=False)]
     target = chosen[0]
     tracks = {}
-    for a in chosen:
-        for _ in range(3):
-            track = _walk(walk_map, reachable, rng, TARGET_PATH_M if a is target else (3.0, 12.0))
-            if track is not None:
+    for open_m in OPEN_M:  # the target's walk first: in the open if the flat has room for it
+        track = next((t for t in (_walk(walk_map, reachable, rng, TARGET_PATH_M, open_m) for _ in range(3))
+                      if t is not None), None)
+        if track is not None:
+            tracks[target.key] = track
+            break
+    for a in chosen[1:]:
+        for _ in range(6):
+            track = _walk(walk_map, reachable, rng, (3.0, 12.0), open_m)
+            if track is not None and all(_apart(track, other) for other in tracks.values()):
+                tracks[a.key] = track
                 break
-        else:
-            raise EpisodeSamplingError("no walking path for a human")
-        tracks[a.key] = track
+    if target.key not in tracks:
+        raise EpisodeSamplingError("no walking path for the target")
+    chosen = [a for a in chosen if a.key in tracks]  # a human with no walk apart from the others stays out
+    if len(chosen) < 2:
+        raise EpisodeSamplingError("no second human walks apart from the target")
     t0 = tracks[target.key][0]
     start = None
     for back in (1.5, 1.2, 1.8, 1.0):
@@ -113,8 +135,9 @@ def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodi
             break
     if start is None:
         raise EpisodeSamplingError("no free start behind the target")
-    follower = HumanFollower(navmap)
+    follower = HumanFollower(navmap, math.radians(embodiment.hfov_deg))
     actions, poses, pose = [], [], start
+    order = [target] + [a for a in chosen if a is not target]
     states: dict[str, list] = {a.key: [] for a in chosen}
     fr_hits, robot_hits, human_hits = 0, 0, 0
     target_track = tracks[target.key]
@@ -123,22 +146,18 @@ def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodi
     for t in range(limit):
         for a in chosen:
             states[a.key].append(human_state(tracks[a.key], t))
-        tx, ty, tyaw, _ = states[target.key][-1]
-        others_next = np.array([human_state(tracks[a.key], t + 1)[:2] for a in chosen])
-        done = t >= len(target_track) - 1
-        speed = float(np.hypot(*(target_track[1, :2] - target_track[0, :2]))) if len(target_track) > 1 else 0.1
-        lag = int(math.ceil(1.5 / max(speed, 1e-3)))
-        trail = tuple(target_track[max(min(t, len(target_track) - 1) - lag, 0), :2])
-        action = follower.act(pose, np.array([tx, ty, tyaw]), others_next, done, trail)
+        future = np.array([[human_state(tracks[a.key], t + k)[:2] for a in order] for k in range(HORIZON + 1)])
+        tx, ty = future[0, 0]
+        action = follower.act(pose, future, t >= len(target_track) - 1)
         dist = math.hypot(tx - pose.x, ty - pose.y)
-        rel = abs(math.remainder(math.atan2(ty - pose.y, tx - pose.x) - pose.yaw, 2 * math.pi))
-        in_view = rel <= math.radians(embodiment.hfov_deg) / 2 and _clear(navmap, pose, (tx, ty))
+        in_view = sees(navmap, pose.x, pose.y, pose.yaw, (tx, ty), math.radians(embodiment.hfov_deg))[0]
         fr_hits += FR_BAND_M[0] <= dist <= FR_BAND_M[1] and in_view
         actions.append(int(action))
         poses.append(pose)
         if action == Action.STOP:
             break
         new, _ = step(pose, action, navmap)
+        others_next = future[1]
         near_next = np.hypot(others_next[:, 0] - new.x, others_next[:, 1] - new.y) < reach
         if near_next.any():
             if action == Action.FORWARD:
@@ -167,15 +186,3 @@ def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodi
         extra={"humans": {k: [list(s) for s in v] for k, v in states.items()}},
     )
 
-
-def _clear(navmap, pose, point) -> bool:
-    """A clear line of sight to a human: walls and tall furniture block it; the last 0.3 m
-    (the human's own body and the cells beside it) do not."""
-    fr = navmap.frame
-    d = math.dist((pose.x, pose.y), point)
-    if d <= 0.3:
-        return True
-    t = np.linspace(0, (d - 0.3) / d, max(int(d / (fr.cell * 0.5)), 1) + 1)
-    i = np.clip(np.floor((pose.y + t * (point[1] - pose.y) - fr.y0) / fr.cell).astype(np.int64), 0, fr.shape[0] - 1)
-    j = np.clip(np.floor((pose.x + t * (point[0] - pose.x) - fr.x0) / fr.cell).astype(np.int64), 0, fr.shape[1] - 1)
-    return not (navmap.view_blockers[i, j] > 0).any()

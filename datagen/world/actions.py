@@ -63,14 +63,16 @@ def step(pose: Pose, action: int, navmap: FreeSpace) -> tuple[Pose, bool]:
 _FRACTIONS = FORWARD_M * np.arange(1, int(round(FORWARD_M / SUBSTEP_M)) + 1) / int(round(FORWARD_M / SUBSTEP_M))
 
 
-def forward_many(x: float, y: float, yaws: np.ndarray, navmap: FreeSpace):
-    """FORWARD from one position along several headings at once: (xs, ys, collided).
+def forward_many(x, y, yaws: np.ndarray, navmap: FreeSpace):
+    """FORWARD along several headings at once, from one position or one each: (xs, ys, collided).
 
     The one implementation of FORWARD: `step` calls it with a single heading, and experts
-    call it to score many headings in one go, so both always agree to the last bit.
+    call it to score many moves in one go, so both always agree to the last bit.
     """
+    x = np.broadcast_to(np.asarray(x, dtype=float), np.shape(yaws))
+    y = np.broadcast_to(np.asarray(y, dtype=float), np.shape(yaws))
     c, s = np.cos(yaws)[:, None], np.sin(yaws)[:, None]
-    px, py = x + c * _FRACTIONS, y + s * _FRACTIONS
+    px, py = x[:, None] + c * _FRACTIONS, y[:, None] + s * _FRACTIONS
     free = navmap.free_points(px, py)
     blocked = ~free
     hit = blocked.any(axis=1)

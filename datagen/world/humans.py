@@ -129,9 +129,14 @@ def plan_path(navmap, start, goal, seed: int, time_limit_s: float = 0.5) -> list
     ss = og.SimpleSetup(space)
     si = ss.getSpaceInformation()
 
+    rows, cols = fr.shape
+    cells = navmap.free.ravel().tolist()  # OMPL asks millions of times: plain list lookups, no numpy
+    x0, y0, cell = fr.x0, fr.y0, fr.cell
+
     class Valid(ob.StateValidityChecker):
-        def isValid(self, s):  # noqa: N802 (OMPL's name)
-            return navmap.is_free(s[0], s[1])
+        def isValid(self, s):  # noqa: N802 (OMPL's name); the arithmetic of NavMap.is_free
+            i, j = math.floor((s[1] - y0) / cell), math.floor((s[0] - x0) / cell)
+            return 0 <= i < rows and 0 <= j < cols and cells[i * cols + j]
 
     checker = Valid(si)
     ss.setStateValidityChecker(checker)

@@ -235,10 +235,12 @@ class NavMap:
         return self._fields["labels"]
 
     # -- geodesics -------------------------------------------------------------------------
-    def geodesic_field(self, goal_mask: np.ndarray, key) -> np.ndarray:
+    def geodesic_field(self, goal_mask: np.ndarray, key, margin_m: float = 0.0) -> np.ndarray:
         """Geodesic distance (m) from every free cell to the goal region; inf where unreachable.
 
         Cached under `key`, which the caller chooses to identify the goal (a point, an object).
+        With a margin, travel is slower (down to a quarter speed) where the clearance beyond
+        the radius is under margin_m: a cost field whose descent keeps off walls and corners.
         """
         if key in self._fields:
             return self._fields[key]
@@ -247,7 +249,11 @@ class NavMap:
             raise ValueError(f"goal region {key!r} has no free cell for radius {self.radius}")
         phi = np.where(goal, -1.0, 1.0)
         phi = np.ma.MaskedArray(phi, mask=~self.free)
-        dist = skfmm.distance(phi, dx=self.frame.cell)
+        if margin_m > 0.0:
+            speed = np.clip((self.clear_m - self.radius) / margin_m, 0.25, 1.0)
+            dist = skfmm.travel_time(phi, speed, dx=self.frame.cell)
+        else:
+            dist = skfmm.distance(phi, dx=self.frame.cell)
         out = np.where(np.ma.getmaskarray(dist), np.inf, np.ma.filled(dist, np.inf))
         out = np.where(goal, 0.0, np.maximum(out, 0.0))
         out[~self.free] = np.inf
