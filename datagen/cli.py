@@ -29,6 +29,23 @@ def _nonneg_int(text: str) -> int:
     return v
 
 
+def _pos_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not v > 0 or v == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return v
+
+
+def _unit_float(text: str) -> float:
+    v = _pos_float(text) if text.strip() not in ("0", "0.0") else 0.0
+    if v > 1.0:
+        raise argparse.ArgumentTypeError(f"must be within 0-1, got {text}")
+    return v
+
+
 def _pos_int(text: str) -> int:
     v = _nonneg_int(text)
     if v == 0:
@@ -226,6 +243,107 @@ def _run_stats(args) -> int:
     return 0
 
 
+# -- datagen dagger / eval / train-baseline ------------------------------------------------
+_POLICY_HELP = ("http://host:port/... (a policy server, docs/policy-server.md), package.module:factory "
+                "(an in-process policy), a baseline checkpoint .npz, or expert")
+
+
+def _policy_args(p) -> None:
+    """What `dagger` and `eval` share: the policy and the episodes it drives in."""
+    p.add_argument("--policy", required=True, help=_POLICY_HELP)
+    p.add_argument("--task", default="vln", help="task (vln)")
+    p.add_argument("--width", type=_pos_int, default=224)
+    p.add_argument("--height", type=_pos_int, default=224)
+    p.add_argument("--max-steps", type=_pos_int, default=500)
+    p.add_argument("--seed", type=_nonneg_int, default=0)
+    p.add_argument("--policy-timeout", type=_pos_float, default=10.0, help="seconds per policy-server request")
+
+
+def _add_dagger(sub) -> None:
+    p = sub.add_parser("dagger", help="roll out with a learner in the loop; the expert labels every step",
+                       description="DAgger: each round the learner drives in the training scenes while the expert "
+                                   "relabels every visited state with its next 4 actions; the expert takes a step "
+                                   "with probability beta = p ** round, and whenever the learner is lost. Shards "
+                                   "get source dagger-r<k>; the learner is scored on val after each round.")
+    _policy_args(p)
+    p.add_argument("--rounds", type=_pos_int, default=1, help="DAgger rounds (default 1)")
+    p.add_argument("--shards", type=_pos_int, default=2, help="shards per round (default 2)")
+    p.add_argument("--episodes-per-shard", type=_pos_int, default=8)
+    p.add_argument("--beta-p", type=_unit_float, default=0.75, help="beta = p ** round (default 0.75)")
+    p.add_argument("--train-baseline", action="store_true", help="refit the baseline between rounds on all data so far")
+    p.add_argument("--eval-episodes", type=_nonneg_int, default=10, help="val episodes scored after each round (0: none)")
+    p.add_argument("--out", type=Path, default=Path("data"), help="dataset root (default ./data)")
+    p.add_argument("--workers", type=_pos_int, default=1, help="worker processes (default 1: a GPU policy server "
+                                                               "is usually the bottleneck)")
+    p.add_argument("--resume", action="store_true", help="finish an interrupted run")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(run=_run_dagger)
+
+
+def _run_dagger(args) -> int:
+    from datagen import dagger
+
+    dagger.run_rounds(args.policy, args.out, args.task, args.rounds, args.shards, args.episodes_per_shard,
+                      args.width, args.height, args.beta_p, args.seed, args.workers, args.max_steps,
+                      args.train_baseline, args.eval_episodes, args.policy_timeout, args.resume, not args.quiet,
+                      command="datagen " + " ".join(sys.argv[1:]))
+    print(f"{args.out}: DAgger rounds recorded in {args.out / 'manifest.json'} (key \"dagger\")")
+    return 0
+
+
+def _add_eval(sub) -> None:
+    p = sub.add_parser("eval", help="score a policy alone on held-out episodes: SR, OS, SPL, NE, TL",
+                       description="Run the policy alone (beta 0, no expert takeover) on episodes of a split "
+                                   "and print SR, OS (oracle success), SPL, NE (navigation error, m), TL "
+                                   "(trajectory length, m).")
+    _policy_args(p)
+    p.add_argument("--split", default="val", help="train | val | test (default val)")
+    p.add_argument("--episodes", type=_pos_int, default=20)
+    p.add_argument("--json", type=Path, help="also write the figures as JSON")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(run=_run_eval)
+
+
+def _run_eval(args) -> int:
+    import json
+
+    from datagen import dagger
+
+    result = dagger.evaluate(args.policy, args.task, args.split, args.episodes, args.seed, args.width, args.height,
+                             args.max_steps, args.policy_timeout, progress=not args.quiet)
+    print(f"{args.policy} on {args.task}/{args.split}:")
+    print(dagger.table(result))
+    if any(result["dropped"].values()):
+        print(f"  dropped episodes: {result['dropped']}")
+    if args.json:
+        args.json.write_text(json.dumps(result, indent=1) + "\n")
+        print(f"wrote {args.json}")
+    return 0
+
+
+def _add_train_baseline(sub) -> None:
+    p = sub.add_parser("train-baseline", help="fit datagen's small numpy baseline policy on datasets",
+                       description="Fit the baseline learner (8x8 frame, hashed instruction words, previous action "
+                                   "-> next 4 actions; ridge regression) on every nav sample and save a checkpoint "
+                                   "for --policy.")
+    p.add_argument("dirs", nargs="*", type=Path, default=[Path("data")], help="dataset roots (default ./data)")
+    p.add_argument("--out", type=Path, required=True, help="checkpoint file (.npz)")
+    p.add_argument("--task", default="vln", help="train on this task's samples (default vln)")
+    p.set_defaults(run=_run_train_baseline)
+
+
+def _run_train_baseline(args) -> int:
+    from datagen.policies.baseline import train
+
+    if args.out.suffix != ".npz":
+        raise ConfigError(f"--out {args.out}: a baseline checkpoint is an .npz file")
+    policy = train(args.dirs, args.task, progress=True)
+    path = policy.save(args.out)
+    print(f"wrote {path}: {policy.meta['samples']} samples from {policy.meta['episodes']} episodes, "
+          f"first-action train accuracy {policy.meta['first_action_train_accuracy']:.3f}")
+    return 0
+
+
 def _dataset_arg(p) -> None:
     p.add_argument("dir", nargs="?", type=Path, default=Path("data"), help="dataset root (default ./data)")
 
@@ -240,6 +358,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_view(sub)
     _add_export(sub)
     _add_stats(sub)
+    _add_dagger(sub)
+    _add_eval(sub)
+    _add_train_baseline(sub)
     return parser
 
 

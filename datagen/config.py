@@ -18,6 +18,9 @@ from datagen.world import scenegen
 from datagen.world.sim import check_resolution
 
 
+_DAGGER_FIELDS = ("policy", "policy_digest", "dagger_round", "beta_p", "policy_timeout_s")
+
+
 @dataclass(frozen=True)
 class RolloutConfig:
     task: str = "vln"
@@ -35,6 +38,12 @@ class RolloutConfig:
     jpeg_quality: int = 90
     mcap: bool = False
     expert: str = "default"  # a task's alternative expert, e.g. objectnav "shortest"
+    # DAgger (`datagen dagger`): the learner that drives, its round and the beta schedule
+    policy: str = ""  # a --policy value; "" = the expert drives (ground truth)
+    policy_digest: str = ""  # the checkpoint's content hash, so a retrained learner is a new config
+    dagger_round: int = 0
+    beta_p: float = 0.75  # the expert acts with probability beta = beta_p ** round
+    policy_timeout_s: float = 10.0
 
     def __post_init__(self):
         from datagen.tasks import get_task
@@ -59,13 +68,31 @@ class RolloutConfig:
         if self.expert != "default" and self.expert not in experts:
             raise ConfigError(f"task {self.task} has no expert {self.expert!r}; "
                               f"choose one of: default{''.join(', ' + e for e in experts)}")
+        if self.policy:
+            if self.task != "vln":
+                raise ConfigError(f"DAgger relabels VLN routes; --task {self.task} has no relabeler yet (use --task vln)")
+            if not isinstance(self.dagger_round, int) or self.dagger_round < 1:
+                raise ConfigError(f"DAgger rounds count from 1, got {self.dagger_round!r}")
+            if not 0.0 <= self.beta_p <= 1.0:
+                raise ConfigError(f"--beta-p must be within 0-1, got {self.beta_p}")
+            if not 0.0 < self.policy_timeout_s <= 600.0:
+                raise ConfigError(f"--policy-timeout must be 0-600 s, got {self.policy_timeout_s}")
         if not 1 <= self.jpeg_quality <= 100:
             raise ConfigError(f"jpeg quality must be 1-100, got {self.jpeg_quality}")
+
+    @property
+    def beta(self) -> float:
+        """DAgger's mixing: the chance the expert takes a step of round `dagger_round`."""
+        return self.beta_p ** self.dagger_round if self.policy else 1.0
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
 
     @property
     def config_hash(self) -> str:
-        canon = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        d = self.to_dict()
+        if not self.policy:  # ground truth: DAgger's settings do not touch the data (hashes stay as they were)
+            for k in _DAGGER_FIELDS:
+                d.pop(k)
+        canon = json.dumps(d, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(canon.encode()).hexdigest()

@@ -94,6 +94,7 @@ def episode_rows(traj: Trajectory) -> tuple[dict, dict, dict, dict]:
         "episode_id": [plan.episode_id] * n, "step": list(range(n)), "rgb": traj.jpegs,
         "x": [p[0] for p in plan.poses], "y": [p[1] for p in plan.poses], "yaw": [p[2] for p in plan.poses],
         "action": [int(a) for a in plan.actions],
+        "actor": plan.extra.get("actors", ["expert"] * n), "learner_actions": plan.extra.get("learner_actions", [None] * n),
     }
     instructions = {
         "episode_id": [plan.episode_id] * len(plan.instructions),

@@ -93,6 +93,10 @@ def run_shard(config: RolloutConfig, shard: int, root: Path, progress=None) -> d
     header = {"config_hash": config.config_hash, "config": config.to_dict(), "task": config.task,
               "source": config.source, "split": config.split, "shard_index": shard,
               "episodes_range": [episodes.start, episodes.stop], "seed": config.seed, "renderer": renderer_stack()}
+    if config.policy:
+        header["dagger"] = {"round": config.dagger_round, "beta": config.beta, "beta_p": config.beta_p,
+                            "policy": config.policy, "policy_digest": config.policy_digest}
+        return _run_dagger_shard(config, episodes, root, name, header, progress)
     scenes = []
     with ShardWriter(root, name, header) as writer:
         with ThreadPoolExecutor(1) as encoder, _mcap(config, writer) as mcap:  # both closed before finish
@@ -123,6 +127,52 @@ def run_shard(config: RolloutConfig, shard: int, root: Path, progress=None) -> d
             if sim is not None:
                 sim.close()
         return writer.finish({"dropped": dropped, "scenes": scenes})
+
+
+def _run_dagger_shard(config: RolloutConfig, episodes: range, root: Path, name, header: dict, progress) -> dict:
+    """A DAgger shard: the learner drives, so frames render as it goes (no planning ahead);
+    an episode whose policy fails is dropped and counted, never half-written."""
+    from datagen import dagger, policies, rollout
+    from datagen.episode import SceneContext
+    from datagen.store.parquet_sink import ShardWriter
+    from datagen.world.sim import Sim
+
+    dropped = {"expert_failed": 0, "unsampled": 0, "policy_failed": 0}
+    failures: list[str] = []
+    scenes, policy = [], policies.load(config.policy, timeout_s=config.policy_timeout_s)
+    with ShardWriter(root, name, header) as writer, _mcap(config, writer) as mcap:
+        sim = ctx = occupancy = None
+        try:
+            for spec, gt, why in _planned(config, episodes):
+                if gt is not None and (ctx is None or ctx.spec is not spec):
+                    if sim is not None:
+                        sim.close()
+                    ctx, occupancy = SceneContext.build(spec), None
+                    sim = Sim(spec, config.width, config.height, config.hfov_deg)
+                    scenes.append(spec.seed)
+                if gt is None:
+                    dropped[why] += 1
+                else:
+                    try:
+                        d = dagger.drive(ctx, gt, policy, config.beta, dagger.episode_rng(config, gt.index),
+                                         config.max_steps, config.source, sim, config.jpeg_quality)
+                    except policies.PolicyError as e:
+                        dropped["policy_failed"] += 1
+                        failures.append(f"{gt.episode_id}: {e}")
+                        d = None
+                    if d is not None:
+                        rows = rollout.episode_rows(rollout.Trajectory(d.plan, d.jpegs))
+                        writer.add_episode(*rows)
+                        if mcap is not None:
+                            occupancy = occupancy or _occupancy(spec)
+                            mcap.add_episode(rows[0], rows[1], d.plan.labels, spec, occupancy)
+                if progress:
+                    progress(1, len(d.jpegs) if gt is not None and d is not None else 0)
+        finally:
+            if sim is not None:
+                sim.close()
+            policy.close()
+        return writer.finish({"dropped": dropped, "scenes": scenes, "policy_failures": failures[:20]})
 
 
 def _mcap(config: RolloutConfig, writer):
@@ -353,8 +403,8 @@ def run(config: RolloutConfig, shards: int, root: Path, workers: int = 1, resume
     for m in manifests:
         for key in totals:
             totals[key] += m["counts"][key]
-        for key in dropped:
-            dropped[key] += m["counts"]["dropped"].get(key, 0)
+        for key, n in m["counts"]["dropped"].items():
+            dropped[key] = dropped.get(key, 0) + n
     return RunReport(root, [m["shard"] for m in manifests], [str(shard_name(config, k)) for k in skipped],
                      totals["episodes"], totals["frames"], totals["samples"], dropped, time.perf_counter() - t0)
 
@@ -371,7 +421,7 @@ def _clear_temp(root: Path) -> None:
         shutil.rmtree(d, ignore_errors=True)
 
 
-def _load_dataset_manifest(root: Path) -> dict:
+def load_dataset_manifest(root: Path) -> dict:
     path = layout.dataset_manifest(root)
     if not path.exists():
         return {"schema_version": layout.SCHEMA_VERSION, "runs": [], "shards": {}}
@@ -382,7 +432,7 @@ def _load_dataset_manifest(root: Path) -> dict:
 
 
 def _record_run(root: Path, config: RolloutConfig, command: str) -> None:
-    m = _load_dataset_manifest(root)
+    m = load_dataset_manifest(root)
     entry = {"config": config.to_dict(), "config_hash": config.config_hash, "command": command,
              "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
     if not any(r.get("config_hash") == config.config_hash for r in m["runs"]):
@@ -397,7 +447,7 @@ def _record_run(root: Path, config: RolloutConfig, command: str) -> None:
 def _record_shard(root: Path, manifest: dict) -> None:
     from datagen.store.sha import file_sha256
 
-    m = _load_dataset_manifest(root)
+    m = load_dataset_manifest(root)
     d = layout.shard_dir(root, manifest["shard"])
     m["shards"][manifest["shard"]] = {
         "config_hash": manifest["config_hash"], "task": manifest["task"], "source": manifest["source"],
