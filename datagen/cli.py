@@ -123,6 +123,9 @@ def _add_rollout(sub) -> None:
     p.add_argument("--max-steps", type=_pos_int, default=500, help="step limit of an episode (default 500)")
     p.add_argument("--episodes-per-scene", type=_pos_int, default=8, help="consecutive episodes sharing a scene")
     p.add_argument("--expert", default="default", help="a task's alternative expert (objectnav: shortest)")
+    p.add_argument("--lowlevel-share", type=_unit_float, default=70 / 640,
+                   help="VLN: low-level samples ('Move forward 4 steps, then turn left 2 steps.') per nav sample, "
+                        "cut from the trajectories without new frames (default the paper's 70k per 640k; 0: none)")
     p.add_argument("--mcap", action="store_true", help="also write episodes.mcap per shard (opens in Foxglove; "
                                                        "stores every JPEG a second time)")
     p.add_argument("--resume", action="store_true", help="finish an interrupted run: redo only missing shards")
@@ -138,7 +141,8 @@ def _run_rollout(args) -> int:
 
     config = RolloutConfig(task=args.task, split=args.split, seed=args.seed, episodes_per_shard=args.episodes_per_shard,
                            episodes_per_scene=args.episodes_per_scene, width=args.width, height=args.height,
-                           max_steps=args.max_steps, mcap=args.mcap, expert=args.expert)
+                           max_steps=args.max_steps, mcap=args.mcap, expert=args.expert,
+                           lowlevel_share=args.lowlevel_share)
     workers = args.workers or os.cpu_count() or 1
     report = runner.run(config, args.shards, args.out, workers=workers, resume=args.resume,
                         progress_bar=not args.quiet, command="datagen " + " ".join(sys.argv[1:]))
@@ -344,6 +348,55 @@ def _run_train_baseline(args) -> int:
     return 0
 
 
+# -- datagen augment -------------------------------------------------------------------------
+def _add_augment(sub) -> None:
+    p = sub.add_parser("augment", help="rephrase every instruction K ways, and/or add low-level samples (overlays)",
+                       description="Write overlays beside each finished shard (its files are never rewritten): "
+                                   "K checked rephrasings of every episode's instruction (--backend lexicon, offline "
+                                   "and deterministic; or llm, an OpenAI-compatible endpoint), and with --lowlevel "
+                                   "the low-level samples of VLN shards rolled out without them.")
+    _dataset_arg(p)
+    p.add_argument("--backend", choices=["lexicon", "llm"], default="lexicon", help="rephraser (default lexicon)")
+    p.add_argument("--variants", type=_pos_int, default=3, help="accepted variants wanted per episode (default 3)")
+    p.add_argument("--seed", type=_nonneg_int, default=0)
+    p.add_argument("--lowlevel", action="store_true", help="also cut low-level windows where a VLN shard has none")
+    p.add_argument("--lowlevel-share", type=_pos_float, default=70 / 640,
+                   help="low-level samples per VLN sample (default the paper's 70k per 640k)")
+    p.add_argument("--no-variants", action="store_true", help="only --lowlevel, no rephrasing")
+    p.add_argument("--llm-config", type=Path, help="JSON with base_url, model, api_key (else DATAGEN_LLM_* variables)")
+    p.add_argument("--cache", type=Path, help="LLM answer cache (default DIR/.cache/llm)")
+    p.set_defaults(run=_run_augment)
+
+
+def _run_augment(args) -> int:
+    from datagen import augment, runner
+
+    llm = None
+    if args.backend == "llm" and not args.no_variants:
+        from datagen.language.llm import LlmConfig, LlmRephraser
+
+        llm = LlmRephraser(LlmConfig.load(args.llm_config), args.cache or args.dir / ".cache" / "llm")
+    with runner.OutputLock(args.dir) if (args.dir / "shards").is_dir() else _no_dataset(args.dir):
+        if args.lowlevel:
+            c = augment.lowlevel_overlays(args.dir, args.lowlevel_share)
+            print(f"{args.dir}: low-level: {c.get('samples', 0)} samples from {c.get('windows', 0)} windows "
+                  f"in {c.get('shards', 0)} shards")
+        if not args.no_variants:
+            r = augment.variants(args.dir, args.variants, args.backend, args.seed, llm)
+            c = r["counts"]
+            full = c.get("episodes_with_all_variants", 0) / max(c.get("episodes", 0), 1)
+            print(f"{args.dir}: {c.get('accepted', 0)} variants for {c.get('episodes', 0)} episodes "
+                  f"({full:.0%} with all {args.variants}); rejected: {r['rejected'] or 'none'}"
+                  + (f"; LLM requests {llm.requests}, lexicon fallbacks {c.get('lexicon_fallback', 0)}" if llm else ""))
+    return 0
+
+
+def _no_dataset(root: Path):
+    from datagen.errors import StoreError
+
+    raise StoreError(f"{root} holds no dataset (no shards/ directory); make one with `datagen rollout`")
+
+
 def _dataset_arg(p) -> None:
     p.add_argument("dir", nargs="?", type=Path, default=Path("data"), help="dataset root (default ./data)")
 
@@ -358,6 +411,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_view(sub)
     _add_export(sub)
     _add_stats(sub)
+    _add_augment(sub)
     _add_dagger(sub)
     _add_eval(sub)
     _add_train_baseline(sub)

@@ -38,6 +38,7 @@ class RolloutConfig:
     jpeg_quality: int = 90
     mcap: bool = False
     expert: str = "default"  # a task's alternative expert, e.g. objectnav "shortest"
+    lowlevel_share: float = 70 / 640  # VLN: low-level samples per nav sample (the paper's 70k per 640k)
     # DAgger (`datagen dagger`): the learner that drives, its round and the beta schedule
     policy: str = ""  # a --policy value; "" = the expert drives (ground truth)
     policy_digest: str = ""  # the checkpoint's content hash, so a retrained learner is a new config
@@ -77,6 +78,8 @@ class RolloutConfig:
                 raise ConfigError(f"--beta-p must be within 0-1, got {self.beta_p}")
             if not 0.0 < self.policy_timeout_s <= 600.0:
                 raise ConfigError(f"--policy-timeout must be 0-600 s, got {self.policy_timeout_s}")
+        if not (isinstance(self.lowlevel_share, (int, float)) and 0.0 <= self.lowlevel_share <= 1.0):
+            raise ConfigError(f"--lowlevel-share must be within 0-1, got {self.lowlevel_share!r}")
         if not 1 <= self.jpeg_quality <= 100:
             raise ConfigError(f"jpeg quality must be 1-100, got {self.jpeg_quality}")
 

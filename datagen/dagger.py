@@ -82,8 +82,8 @@ def drive(ctx, gt: EpisodePlan, policy: Policy, beta: float, rng: np.random.Gene
                "learner_steps": actors.count("learner"), "expert_steps": actors.count("expert")}
     plan = replace(gt, episode_id=eid, source=source, actions=actions, poses=poses, labels=labels,
                    success=bool(success), metrics=metrics, expert=f"dagger-relabel (beta {beta:.4g})",
-                   instructions=[replace(i, instruction_id=i.instruction_id.replace(gt.episode_id, eid, 1))
-                                 for i in gt.instructions],
+                   instructions=[replace(gt.instruction, instruction_id=gt.instruction.instruction_id.replace(
+                       gt.episode_id, eid, 1))],
                    extra={"actors": actors, "learner_actions": learned})
     return Driven(plan, jpegs)
 

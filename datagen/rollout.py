@@ -15,6 +15,7 @@ import cv2
 import numpy as np
 
 from datagen.episode import EpisodePlan
+from datagen.language import lowlevel
 from datagen.store.layout import sample_id
 from datagen.world.sim import Sim
 
@@ -65,6 +66,9 @@ def sample_rows(plan: EpisodePlan) -> dict:
         "start_step": [0] * n, "step": list(range(n)), "instruction_id": [ins.instruction_id] * n,
         "instruction": [ins.text] * n, "actions": [plan.label(t) for t in range(n)], "answer": [None] * n,
     }
+    low = lowlevel.sample_rows(plan.episode_id, plan.task, plan.actions, plan.extra.get("lowlevel", ()))
+    for k in rows:  # windows cut from the trajectory: no new frames
+        rows[k] += low[k]
     if plan.answer is not None:
         for k, v in (("sample_id", sample_id(plan.episode_id, "answer", 0, n - 1)), ("episode_id", plan.episode_id),
                      ("task", plan.task), ("kind", "answer"), ("start_step", 0), ("step", n - 1),

@@ -75,6 +75,10 @@ def plan_one(config: RolloutConfig, ctx, index: int, keep_failures: bool = False
             plan = task.plan_episode(ctx, rng, meta, emb, config.max_steps, config.expert)
         except EpisodeSamplingError:
             continue
+        if plan.success and config.task == "vln" and not config.policy:
+            from datagen.language import lowlevel
+
+            lowlevel.attach(plan, make_rng(config.seed, "lowlevel", config.split, index), config.lowlevel_share)
         return (plan, None) if plan.success or keep_failures else (None, "expert_failed")
     return None, "unsampled"
 

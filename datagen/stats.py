@@ -19,7 +19,7 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from datagen.errors import StoreError
-from datagen.store import layout
+from datagen.store import layout, overlay
 from datagen.store.reader import open_dataset
 from datagen.world.actions import TOKENS
 
@@ -32,6 +32,7 @@ DISTINCT_SAMPLE = 2000
 
 
 def _table(shards, name: str, columns: list[str]) -> pa.Table:
+    """One table over shards, with the rows their overlays add (variants, low-level samples)."""
     parts = []
     for s in shards:
         path = s.path / layout.table_file(name)
@@ -39,6 +40,10 @@ def _table(shards, name: str, columns: list[str]) -> pa.Table:
             parts.append(pq.read_table(path, columns=columns))
         except (OSError, pa.ArrowException) as e:
             raise StoreError(f"{path}: cannot be read ({str(e).splitlines()[0]}); run `datagen validate`") from None
+        for o in overlay.names(s.path) if name in overlay.TABLES else ():
+            extra = overlay.read(s.path, o, name, columns)
+            if extra is not None:
+                parts.append(extra)
     if not parts:
         return pa.table({c: [] for c in columns})
     return pa.concat_tables(parts)

@@ -5,9 +5,7 @@ from __future__ import annotations
 
 import base64
 import json
-import threading
 import time
-from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 
 import cv2
@@ -23,6 +21,7 @@ from experts.dagger import Relabeler
 from experts.geodesic import RouteFollower, Waypoint
 from datagen.store.layout import sample_id
 from tests.conftest import rollout
+from tests.helpers import LoopbackServer
 
 DAGGER = ["--width", "64", "--height", "48", "--quiet", "--episodes-per-shard", "2", "--eval-episodes", "0",
           "--max-steps", "120"]
@@ -110,51 +109,35 @@ def test_relabeler_takes_over_when_the_learner_is_stuck(navmaps7):
 
 # -- a policy server on loopback --------------------------------------------------------------
 class _Server:
-    """A real HTTP policy server in a thread; `mode` picks how /act answers."""
+    """A real HTTP policy server on loopback; `mode` picks how /act answers."""
 
     def __init__(self, mode: str = "good"):
         self.mode, self.requests, self.calls = mode, [], 0
-        owner = self
+        self.loop = LoopbackServer(self._answer)
+        self.url = self.loop.base + "/policy"
 
-        class Handler(BaseHTTPRequestHandler):
-            def log_message(self, *a):
-                pass
-
-            def do_POST(self):  # noqa: N802
-                body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
-                owner.requests.append((self.path, body))
-                status, answer, headers = 200, {}, {}
-                if self.path.endswith("/act"):
-                    owner.calls += 1
-                    mode = owner.mode
-                    if mode == "flaky":  # a 429 first, then good answers
-                        mode = "429" if owner.calls == 1 else "good"
-                    if mode == "good":
-                        answer = {"actions": ["forward", "left", "forward", "forward"][body["step"] % 2:]}
-                    elif mode == "slow":
-                        time.sleep(1.0)
-                    elif mode == "500":
-                        status = 500
-                    elif mode == "429":
-                        status, headers = 429, {"Retry-After": "0"}
-                    elif mode == "garbage":
-                        answer = None
-                data = b"{not json" if answer is None else json.dumps(answer).encode()
-                self.send_response(status)
-                for k, v in headers.items():
-                    self.send_header(k, v)
-                self.send_header("Content-Type", "application/json")
-                self.send_header("Content-Length", str(len(data)))
-                self.end_headers()
-                self.wfile.write(data)
-
-        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
-        self.url = f"http://127.0.0.1:{self.httpd.server_address[1]}/policy"
-        threading.Thread(target=self.httpd.serve_forever, daemon=True).start()
+    def _answer(self, path: str, body: dict):
+        self.requests.append((path, body))
+        status, answer, headers = 200, {}, {}
+        if path.endswith("/act"):
+            self.calls += 1
+            mode = self.mode
+            if mode == "flaky":  # a 429 first, then good answers
+                mode = "429" if self.calls == 1 else "good"
+            if mode == "good":
+                answer = {"actions": ["forward", "left", "forward", "forward"][body["step"] % 2:]}
+            elif mode == "slow":
+                time.sleep(1.0)
+            elif mode == "500":
+                status = 500
+            elif mode == "429":
+                status, headers = 429, {"Retry-After": "0"}
+            elif mode == "garbage":
+                answer = None
+        return status, b"{not json" if answer is None else json.dumps(answer).encode(), headers
 
     def close(self):
-        self.httpd.shutdown()
-        self.httpd.server_close()
+        self.loop.close()
 
 
 @pytest.fixture

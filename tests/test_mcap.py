@@ -61,7 +61,8 @@ def test_images_are_the_parquet_jpeg_bytes(mcap_dataset):
 
 def test_samples_from_mcap_equal_samples_from_parquet(mcap_dataset):
     cols = ["sample_id", "episode_id", "start_step", "step", "instruction", "actions"]
-    parquet = sorted(read_all(mcap_dataset, "samples").select(cols).to_pylist(), key=lambda r: r["sample_id"])
+    rows = [r for r in read_all(mcap_dataset, "samples").to_pylist() if r["kind"] == "nav"]  # MCAP: nav samples
+    parquet = sorted(({k: r[k] for k in cols} for r in rows), key=lambda r: r["sample_id"])
     from_mcap = sorted(nav_samples(_mcap_file(mcap_dataset)), key=lambda r: r["sample_id"])
     assert from_mcap == parquet
 

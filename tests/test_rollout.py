@@ -54,7 +54,11 @@ def test_sample_semantics(reference):
         last = max(rows, key=lambda r: r["step"])
         assert episodes[eid]["success"] and last["actions"] == [0, 0, 0, 0]
         for r in rows:  # the label is the executed actions T..T+3, padded with STOP
-            expect = (acts[r["step"]:r["step"] + 4] + [0, 0, 0, 0])[:4]
+            if r["kind"] == "lowlevel":  # a window S..E: its remaining actions, then STOP
+                end = max(x["step"] for x in rows if x["kind"] == "lowlevel" and x["start_step"] == r["start_step"])
+                expect = (acts[r["step"]:end] + [0, 0, 0, 0])[:4]
+            else:
+                expect = (acts[r["step"]:r["step"] + 4] + [0, 0, 0, 0])[:4]
             assert r["actions"] == expect
     rgb = frames.column("rgb")[0].as_py()
     img = cv2.imdecode(np.frombuffer(rgb, np.uint8), cv2.IMREAD_COLOR)

@@ -25,8 +25,8 @@ def test_figures_match_an_independent_count(mixed):
     samples = read_all(mixed, "samples").to_pylist()
     episodes = {e["episode_id"]: e for e in read_all(mixed, "episodes").to_pylist()}
     assert s["samples"] == len(samples) and s["episodes"] == len(episodes)
-    mix = collections.Counter((r["task"], episodes[r["episode_id"]]["source"], episodes[r["episode_id"]]["split"])
-                              for r in samples)
+    mix = collections.Counter((r["task"], "lowlevel" if r["kind"] == "lowlevel" else episodes[r["episode_id"]]["source"],
+                               episodes[r["episode_id"]]["split"]) for r in samples)
     assert {(m["task"], m["source"], m["split"]): m["samples"] for m in s["mix"]} == dict(mix)
     for task in ("vln", "eqa"):
         rows = [r for r in samples if r["task"] == task]
@@ -40,7 +40,7 @@ def test_figures_match_an_independent_count(mixed):
         eps = [e for e in episodes.values() if e["task"] == task]
         assert t["expert"]["SR"] == pytest.approx(sum(e["success"] for e in eps) / len(eps))
         assert t["expert"]["SPL"] == pytest.approx(sum(e["spl"] for e in eps) / len(eps))
-    texts = [r["text"] for r in read_all(mixed, "instructions").to_pylist()]
+    texts = [r["text"] for r in read_all(mixed, "instructions").to_pylist() if r["source"] == "generated"]
     vocab = {w for t in texts for w in re.findall(r"[a-z]+", t.lower())}
     assert s["language"]["original"]["vocabulary"] == len(vocab)
     bigrams = {tuple(ws[k:k + 2]) for ws in (re.findall(r"[a-z]+", t.lower()) for t in texts) for k in range(len(ws) - 1)}

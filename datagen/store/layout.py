@@ -6,6 +6,9 @@
         episodes.parquet frames.parquet samples.parquet instructions.parquet [episodes.mcap]
         manifest.json                                   written last: without it the shard does not exist
     OUT/shards/.tmp-<shard>-<pid>/                      a shard being written
+    OUT/shards/<shard>/overlays/<name>/                 an overlay: added rows for a finished shard
+        instructions.parquet [samples.parquet]          (augmented variants, low-level samples)
+        manifest.json                                   written last; records the shard manifest's sha256
 """
 
 from __future__ import annotations
@@ -23,6 +26,14 @@ TMP_PREFIX = ".tmp-"
 TABLES = ("episodes", "frames", "samples", "instructions")
 MCAP_FILE = "episodes.mcap"
 SHARD_RE = re.compile(r"^(?P<task>[a-z]+)-(?P<source>[a-z0-9-]+?)-(?P<split>train|val|test)-(?P<cfg8>[0-9a-f]{8})-(?P<index>\d{5})$")
+
+
+OVERLAYS_DIR = "overlays"
+OVERLAY_MANIFEST = "manifest.json"
+
+
+def overlays_dir(shard: Path) -> Path:
+    return Path(shard) / OVERLAYS_DIR
 
 
 def table_file(table: str) -> str:

@@ -14,6 +14,7 @@ time, so memory holds one episode of pixels. Damaged files raise `StoreError` na
 from __future__ import annotations
 
 import json
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator
@@ -24,7 +25,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from datagen.errors import StoreError
-from datagen.store import layout
+from datagen.store import layout, overlay
 
 SAMPLE_COLUMNS = ["sample_id", "episode_id", "kind", "start_step", "step", "instruction_id", "instruction",
                   "actions", "answer"]
@@ -125,22 +126,36 @@ class Dataset:
 
     # -- iteration ---------------------------------------------------------------------------
     def episodes(self, task: str | None = None, split: str | None = None, source: str | None = None,
-                 kinds: tuple[str, ...] | None = None) -> Iterator[Episode]:
-        """Every episode with its decoded frames and its samples (optionally of some kinds)."""
+                 kinds: tuple[str, ...] | None = None, instructions: str = "original") -> Iterator[Episode]:
+        """Every episode with its decoded frames and its samples (optionally of some kinds).
+
+        Overlays are read too: low-level samples join the rest; `instructions` picks the
+        text of nav samples: "original", "one" (one augmented variant per episode, where
+        it has any) or "all" (the original and one more sample per variant)."""
+        if instructions not in ("original", "one", "all"):
+            raise StoreError(f"instructions={instructions!r}: choose original, one or all")
         for shard in self.shards(task, split, source):
-            yield from self._shard_episodes(shard, kinds)
+            yield from self._shard_episodes(shard, kinds, instructions)
 
     def samples(self, **filters) -> Iterator[Sample]:
         for episode in self.episodes(**filters):
             yield from episode.samples
 
-    def _shard_episodes(self, shard: Shard, kinds) -> Iterator[Episode]:
+    def _shard_episodes(self, shard: Shard, kinds, instructions: str = "original") -> Iterator[Episode]:
         episodes = _read(shard.path / layout.table_file("episodes")).to_pylist()
-        samples = _read(shard.path / layout.table_file("samples"), SAMPLE_COLUMNS)
+        rows = _read(shard.path / layout.table_file("samples"), SAMPLE_COLUMNS).to_pylist()
+        variants: dict[str, list[dict]] = {}
+        for name in overlay.names(shard.path):
+            extra = overlay.read(shard.path, name, "samples", SAMPLE_COLUMNS)
+            rows += extra.to_pylist() if extra is not None else []
+            texts = overlay.read(shard.path, name, "instructions")
+            for r in texts.to_pylist() if texts is not None else []:
+                if r["source"].startswith("augmented:"):
+                    variants.setdefault(r["episode_id"], []).append(r)
         by_episode: dict[str, list[dict]] = {}
-        for row in samples.to_pylist():
+        for row in rows:
             if kinds is None or row["kind"] in kinds:
-                by_episode.setdefault(row["episode_id"], []).append(row)
+                by_episode.setdefault(row["episode_id"], []).extend(_with_variants(row, variants, instructions))
         frames_file = self._frames_file(shard)
         for k, info in enumerate(episodes):
             frames = self._episode_frames(shard, frames_file, k, info)
@@ -209,6 +224,22 @@ class Dataset:
                     if s.sample_id == sample_id:
                         return s
         raise StoreError(f"no sample {sample_id!r} in {self.root}")
+
+
+def _with_variants(row: dict, variants: dict[str, list[dict]], mode: str) -> list[dict]:
+    """A nav sample as the chosen instructions make it: itself, one variant, or both and all."""
+    vs = variants.get(row["episode_id"]) if row["kind"] == "nav" else None
+    if not vs or mode == "original":
+        return [row]
+
+    def as_variant(v: dict) -> dict:
+        tag = v["instruction_id"].rsplit("-", 1)[-1]
+        return row | {"sample_id": f"{row['sample_id']}-{tag}", "instruction_id": v["instruction_id"],
+                      "instruction": v["text"]}
+
+    if mode == "one":
+        return [as_variant(vs[zlib.crc32(row["episode_id"].encode()) % len(vs)])]
+    return [row] + [as_variant(v) for v in vs]
 
 
 def open_dataset(root: str | Path = "data") -> Dataset:

@@ -115,7 +115,7 @@ def _shard(d: Path, faults: list[Fault], decode: bool) -> dict | None:
             faults.append(Fault(name, fname, "sha256 differs from the manifest (corrupted or swapped)"))
             intact = False
     for path in d.iterdir():
-        if path.name != layout.SHARD_MANIFEST and path.name not in files:
+        if path.name not in (layout.SHARD_MANIFEST, layout.OVERLAYS_DIR) and path.name not in files:
             faults.append(Fault(name, path.name, "not listed in the shard manifest"))
     for table in layout.TABLES:
         if layout.table_file(table) not in files:
@@ -138,6 +138,7 @@ def _shard(d: Path, faults: list[Fault], decode: bool) -> dict | None:
             faults.append(Fault(name, fname, f"{pf.metadata.num_rows} rows, manifest says {rows}"))
         tables[table] = pf
     _contents(name, tables, faults, decode)
+    _overlays(d, tables, faults)
     for fname in files:
         if fname.endswith(".mcap"):
             from datagen.errors import StoreError
@@ -152,6 +153,35 @@ def _shard(d: Path, faults: list[Fault], decode: bool) -> dict | None:
                 faults.append(Fault(name, fname, str(e).split(": ", 1)[-1]))
     c = m.get("counts", {})
     return {"episodes": c.get("episodes", 0), "frames": c.get("frames", 0), "samples": c.get("samples", 0)}
+
+
+def _overlays(d: Path, tables: dict, faults: list[Fault]) -> None:
+    """Each overlay: its own files and manifest, made for this shard, its samples pointing
+    at frames the shard has."""
+    from datagen.store import overlay
+
+    root = layout.overlays_dir(d)
+    if not root.is_dir():
+        return
+    lengths = dict(zip(*tables["episodes"].read(columns=["episode_id", "num_frames"]).to_pydict().values()))
+    for p in sorted(root.iterdir()):
+        if p.name.startswith(layout.TMP_PREFIX):
+            continue
+        if not (p / layout.OVERLAY_MANIFEST).exists():
+            faults.append(Fault(d.name, f"overlays/{p.name}", "overlay without a manifest (incomplete); "
+                                                              "rerun the command that made it"))
+            continue
+        found = overlay.check(d, p.name)
+        faults += [Fault(d.name, f, why) for f, why in found]
+        if found:
+            continue
+        samples = overlay.read(d, p.name, "samples", ["sample_id", "episode_id", "start_step", "step"])
+        for r in samples.to_pylist() if samples is not None else []:
+            n = lengths.get(r["episode_id"])
+            if n is None or not 0 <= r["start_step"] <= r["step"] < n:
+                faults.append(Fault(d.name, f"overlays/{p.name}/samples.parquet",
+                                    f"sample {r['sample_id']} points at frames the shard does not have"))
+                break
 
 
 def _contents(name: str, tables: dict, faults: list[Fault], decode: bool) -> None:
