@@ -111,7 +111,17 @@ def _add_rollout(sub) -> None:
                        description="Roll out expert episodes and write shards of Parquet (frames stored once, "
                                    "samples referencing them). Same flags and seed: the same dataset, whatever "
                                    "--workers and however the episodes are cut into shards.")
-    p.add_argument("--task", default="vln", help=f"task to roll out: {', '.join(TASKS)} (default vln)")
+    p.add_argument("--task", default=None, help=f"task to roll out: {', '.join(TASKS)} (default vln); with --recipe "
+                                               "also all (the default there)")
+    p.add_argument("--recipe", type=Path, help="a recipe (manifests/*.toml): every slice of a dataset mix by "
+                                                "sample count; the flags below that it sets are ignored")
+    p.add_argument("--scale", type=_pos_float, default=1.0, help="with --recipe: multiply every target (e.g. 0.001)")
+    p.add_argument("--dry-run", action="store_true", help="with --recipe: print the resolved recipe, the plan and "
+                                                          "estimates of frames, bytes and core-hours; make nothing")
+    p.add_argument("--policy", help="with --recipe: the learner of the DAgger slice (overrides the recipe's)")
+    p.add_argument("--executor", choices=["local", "ray"], default="local",
+                   help="local process pool (default) or Ray tasks (pip install 'datagen[ray]')")
+    p.add_argument("--address", help="with --executor ray: the cluster address (default: start a local Ray)")
     p.add_argument("--shards", type=_pos_int, default=2, help="number of shards (default 2)")
     p.add_argument("--episodes-per-shard", type=_pos_int, default=8, help="episodes in each shard (default 8)")
     p.add_argument("--split", default="train", help="train | val | test: disjoint scene ranges (default train)")
@@ -139,13 +149,52 @@ def _run_rollout(args) -> int:
     from datagen import runner
     from datagen.config import RolloutConfig
 
-    config = RolloutConfig(task=args.task, split=args.split, seed=args.seed, episodes_per_shard=args.episodes_per_shard,
+    if args.recipe is not None:
+        return _run_recipe(args)
+    if args.dry_run or args.policy:
+        raise ConfigError("--dry-run and --policy go with --recipe (for DAgger without one: datagen dagger)")
+    config = RolloutConfig(task=args.task or "vln", split=args.split, seed=args.seed, episodes_per_shard=args.episodes_per_shard,
                            episodes_per_scene=args.episodes_per_scene, width=args.width, height=args.height,
                            max_steps=args.max_steps, mcap=args.mcap, expert=args.expert,
                            lowlevel_share=args.lowlevel_share)
     workers = args.workers or os.cpu_count() or 1
     report = runner.run(config, args.shards, args.out, workers=workers, resume=args.resume,
-                        progress_bar=not args.quiet, command="datagen " + " ".join(sys.argv[1:]))
+                        progress_bar=not args.quiet, command="datagen " + " ".join(sys.argv[1:]),
+                        executor=args.executor, address=args.address)
+    _report(args, report)
+    return 0
+
+
+def _run_recipe(args) -> int:
+    import os
+
+    from datagen import dagger, recipe, runner
+
+    r = recipe.load(args.recipe)
+    task = args.task or "all"
+    slices = recipe.plan(r, recipe.TASKS if task == "all" else (task,), args.scale, args.policy)
+    if args.dry_run:
+        print(recipe.describe(r, slices, args.scale))
+        return 0
+    workers = args.workers or os.cpu_count() or 1
+    command = "datagen " + " ".join(sys.argv[1:])
+    for s in slices:
+        print(f"{s.task} {s.kind}: {s.episodes} episodes in {s.shards} shard(s)"
+              + (f" x {s.rounds} rounds" if s.kind == "dagger" else ""))
+        if s.kind == "dagger":
+            c = s.config
+            dagger.run_rounds(c.policy, args.out, c.task, s.rounds, s.shards, c.episodes_per_shard, c.width, c.height,
+                              c.beta_p, c.seed, workers, c.max_steps, eval_episodes=r.dagger_eval_episodes,
+                              resume=args.resume, progress=not args.quiet, command=command)
+        else:
+            report = runner.run(s.config, s.shards, args.out, workers=workers, resume=args.resume,
+                                progress_bar=not args.quiet, command=command, executor=args.executor,
+                                address=args.address)
+            _report(args, report)
+    return 0
+
+
+def _report(args, report) -> None:
     fps = report.frames / max(report.seconds, 1e-9)
     print(f"{args.out}: wrote {len(report.written)} shards, kept {len(report.skipped)} finished ones; "
           f"{report.episodes} episodes, {report.frames} frames, {report.samples} samples in {report.seconds:.1f} s "
@@ -158,7 +207,6 @@ def _run_rollout(args) -> int:
         print(f"  look at it: python -c \"import pyarrow.parquet as pq; print(pq.read_table("
               f"'{args.out}/shards/{shards[0]}/samples.parquet', columns=['sample_id', 'instruction', 'actions'])"
               f".slice(0, 3).to_pylist())\"")
-    return 0
 
 
 # -- datagen validate / view -------------------------------------------------------------
@@ -201,17 +249,30 @@ def _run_view(args) -> int:
 
 
 def _add_export(sub) -> None:
-    p = sub.add_parser("export", help="write a dataset in another format (mcap)",
-                       description="Export a dataset: --format mcap writes one Foxglove-ready MCAP per shard.")
+    p = sub.add_parser("export", help="write a dataset in another format (mcap, uninavid)",
+                       description="Export a dataset: --format mcap writes one Foxglove-ready MCAP per shard; "
+                                   "--format uninavid writes the Uni-NaVid/NaVid trainer's JSON list and one H.264 "
+                                   "mp4 (fps 1) per sample (it grows as the square of episode length: try --dry-run).")
     _dataset_arg(p)
-    p.add_argument("--format", required=True, choices=["mcap"], help="output format")
+    p.add_argument("--format", required=True, choices=["mcap", "uninavid"], help="output format")
     p.add_argument("--out", type=Path, required=True, help="output directory")
-    p.add_argument("--episodes", nargs="*", help="only these episode ids")
+    p.add_argument("--episodes", nargs="*", help="mcap: only these episode ids")
+    p.add_argument("--instructions", choices=["original", "augmented"], default="original",
+                   help="uninavid: the generated text, or one augmented variant per episode (datagen augment)")
+    p.add_argument("--balance", action="store_true",
+                   help="uninavid: duplicate records toward forward:left:right:stop = 3.5:2:2:1.5")
+    p.add_argument("--dry-run", action="store_true", help="uninavid: print records and bytes, write nothing")
     p.set_defaults(run=_run_export)
 
 
 def _run_export(args) -> int:
     from datagen.export.mcap import export_mcap
+
+    if args.format == "uninavid":
+        from datagen.export.uninavid import export
+
+        export(args.dir, args.out, args.instructions, args.balance, args.dry_run)
+        return 0
 
     for path in export_mcap(args.dir, args.out, args.episodes):
         print(f"wrote {path}")

@@ -354,8 +354,11 @@ class RunReport:
 
 
 def run(config: RolloutConfig, shards: int, root: Path, workers: int = 1, resume: bool = False,
-        progress_bar: bool = True, command: str = "") -> RunReport:
-    """Make (or finish, with `resume`) `shards` shards of `config` under `root`."""
+        progress_bar: bool = True, command: str = "", executor: str = "local", address: str | None = None) -> RunReport:
+    """Make (or finish, with `resume`) `shards` shards of `config` under `root`, on the local
+    process pool or (executor "ray") as Ray tasks: the same shard function either way."""
+    if executor not in ("local", "ray"):
+        raise ConfigError(f"unknown executor {executor!r}; use local or ray")
     if shards < 1:
         raise ConfigError(f"--shards must be >= 1, got {shards}")
     if workers < 1:
@@ -392,7 +395,9 @@ def run(config: RolloutConfig, shards: int, root: Path, workers: int = 1, resume
 
         manifests = []
         try:
-            if workers == 1 or len(todo) <= 1:
+            if executor == "ray":
+                manifests = _run_ray(config, todo, root, address, tick)
+            elif workers == 1 or len(todo) <= 1:
                 for k in todo:
                     m = run_shard(config, k, root, tick)
                     _record_shard(root, m)
@@ -504,6 +509,50 @@ def _run_pool(config, todo, root: Path, workers: int, tick) -> list[dict]:
             for fut in pending:
                 fut.cancel()
             raise
+    return sorted(manifests, key=lambda m: m["shard_index"])
+
+
+# -- Ray --------------------------------------------------------------------------------------
+_WORKER_ENV = {"LP_NUM_THREADS": "1", "MUJOCO_GL": "egl"}
+
+
+def _ray_shard(config: RolloutConfig, shard: int, root: str) -> dict:
+    """One shard as a Ray task: the worker process renders (its own EGL context), writes the
+    shard straight into the output directory, and returns its manifest."""
+    os.environ.update({k: os.environ.get(k, v) for k, v in _WORKER_ENV.items()})
+    return run_shard(config, shard, Path(root))
+
+
+def _run_ray(config, todo, root: Path, address: str | None, tick) -> list[dict]:
+    try:
+        import ray
+    except ImportError:
+        raise ConfigError("--executor ray needs Ray: pip install 'datagen[ray]' (or use --executor local)") from None
+    started = not ray.is_initialized()
+    if started:
+        try:
+            ray.init(address=address, num_cpus=None if address else os.cpu_count(), include_dashboard=False,
+                     log_to_driver=False, runtime_env={"env_vars": _WORKER_ENV}, logging_level="ERROR")
+        except (ConnectionError, ValueError, RuntimeError) as e:
+            raise ConfigError(f"cannot reach Ray at {address or 'a new local cluster'}: {e}") from None
+    task = ray.remote(num_cpus=1, max_retries=2)(_ray_shard)  # one renderer per task; retried if a node dies
+    pending = [task.remote(config, k, str(root)) for k in todo]
+    manifests = []
+    try:
+        while pending:
+            done, pending = ray.wait(pending, num_returns=1, timeout=1.0)
+            for ref in done:
+                m = ray.get(ref)
+                _record_shard(root, m)
+                manifests.append(m)
+                tick(config.episodes_per_shard, m["counts"]["frames"])
+    except BaseException:
+        for ref in pending:
+            ray.cancel(ref, force=True)
+        raise
+    finally:
+        if started:
+            ray.shutdown()
     return sorted(manifests, key=lambda m: m["shard_index"])
 
 

@@ -137,6 +137,11 @@ class Dataset:
         for shard in self.shards(task, split, source):
             yield from self._shard_episodes(shard, kinds, instructions)
 
+    def shard_episodes(self, shard: Shard, kinds: tuple[str, ...] | None = None,
+                       instructions: str = "original") -> Iterator[Episode]:
+        """The episodes of one shard (exports work shard by shard)."""
+        return self._shard_episodes(shard, kinds, instructions)
+
     def samples(self, **filters) -> Iterator[Sample]:
         for episode in self.episodes(**filters):
             yield from episode.samples

@@ -1,0 +1,99 @@
+"""Scaling from 1 to 2 workers: the pipeline's, beside a bare render loop's own, measured in
+the same run on the same machine (so the comparison holds however fast or noisy it is),
+and the projected core-hours of manifests/uninavid-3.6m.toml at the measured speed.
+
+Bare loop: 1 process rendering F frames, then 2 processes rendering F frames each at
+once (same scene, same poses, 224x224). Pipeline: `datagen rollout` of the same VLN shards
+with --workers 1, then --workers 2. Target: pipeline scaling >= 0.9 x bare scaling.
+Usage: python bench/scale.py [--shards 4] [--episodes-per-shard 6] [--frames 600]
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import os
+import tempfile
+import time
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("LP_NUM_THREADS", "1")
+
+from datagen import recipe, runner  # noqa: E402
+from datagen.config import RolloutConfig  # noqa: E402
+
+MANIFEST = Path(__file__).resolve().parents[1] / "manifests" / "uninavid-3.6m.toml"
+
+
+def _render_loop(frames: int, size: int, start, done) -> None:
+    import numpy as np
+
+    from datagen.episode import SceneContext
+    from datagen.tasks.common import main_component
+    from datagen.world import scenegen
+    from datagen.world.sim import Sim
+
+    spec = scenegen.generate(3)
+    nm = SceneContext.build(spec).navmap(0.2)
+    ii, jj = np.nonzero(main_component(nm))
+    rng = np.random.default_rng(0)
+    picks = rng.integers(len(ii), size=frames)
+    poses = [(*nm.frame.to_world(int(ii[k]), int(jj[k])), float(rng.uniform(-3, 3))) for k in picks]
+    sim = Sim(spec, size, size)
+    sim.render(poses[0], 1.0)
+    start.wait()
+    t0 = time.perf_counter()
+    for p in poses:
+        sim.render(p, 1.0)
+    done.put(time.perf_counter() - t0)
+    sim.close()
+
+
+def bare_fps(processes: int, frames: int, size: int) -> float:
+    ctx = mp.get_context("spawn")
+    start, done = ctx.Barrier(processes + 1), ctx.Queue()
+    procs = [ctx.Process(target=_render_loop, args=(frames, size, start, done)) for _ in range(processes)]
+    for p in procs:
+        p.start()
+    start.wait()
+    t0 = time.perf_counter()
+    for _ in procs:
+        done.get()
+    wall = time.perf_counter() - t0
+    for p in procs:
+        p.join()
+    return processes * frames / wall
+
+
+def pipeline_fps(workers: int, shards: int, per_shard: int, size: int) -> float:
+    config = RolloutConfig(task="vln", episodes_per_shard=per_shard, width=size, height=size)
+    with tempfile.TemporaryDirectory() as d:
+        report = runner.run(config, shards, Path(d), workers=workers, progress_bar=False)
+    return report.frames / report.seconds
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--shards", type=int, default=4)
+    ap.add_argument("--episodes-per-shard", type=int, default=6)
+    ap.add_argument("--frames", type=int, default=600)
+    ap.add_argument("--size", type=int, default=224)
+    args = ap.parse_args()
+    b1, b2 = bare_fps(1, args.frames, args.size), bare_fps(2, args.frames, args.size)
+    p1 = pipeline_fps(1, args.shards, args.episodes_per_shard, args.size)
+    p2 = pipeline_fps(2, args.shards, args.episodes_per_shard, args.size)
+    bare, pipe = b2 / b1, p2 / p1
+    print(f"bare render loop: 1 process {b1:.0f} frames/s, 2 processes {b2:.0f} frames/s: scaling {bare:.2f}")
+    print(f"pipeline (datagen rollout): 1 worker {p1:.0f} frames/s, 2 workers {p2:.0f} frames/s: scaling {pipe:.2f}")
+    print(f"pipeline scaling / bare scaling = {pipe / bare:.2f} (target >= 0.9)")
+    r = recipe.load(MANIFEST)
+    frames = sum(s.planned_frames for s in recipe.plan(r))
+    cores = os.cpu_count() or 1
+    per_core = p2 / min(2, cores)
+    print(f"uninavid-3.6m: {frames:,d} frames at {per_core:.0f} frames per core-second = "
+          f"{frames / per_core / 3600:,.1f} core-hours ({frames / p2 / 3600:,.1f} h on this {cores}-core machine)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,139 @@
+"""Recipes at paper scale (plans within 2% of the paper), the smoke recipe end to end, the
+Ray executor against the local one, and the Uni-NaVid export read back with PyAV."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import av
+import numpy as np
+import pytest
+
+from datagen import cli, recipe
+from datagen.store.reader import open_dataset
+from tests.conftest import rollout
+from tests.helpers import read_all
+
+MANIFESTS = Path(__file__).resolve().parents[1] / "manifests"
+# Uni-NaVid's evaluation prompt, as the paper's code has it (DESIGN section 9), typed out here on purpose
+REFERENCE_PROMPT = ("Imagine you are a robot programmed for navigation tasks. You have been given a video of historical "
+                    "observations and an image of the current observation <image>. Your assigned task is: '{}'. "
+                    "Analyze this series of images to determine your next four actions. The predicted action should "
+                    "be one of the following: forward, left, right, or stop.")
+PAPER = {"vln": 640_000 + 1_690_000 + 70_000, "objectnav": 483_000, "eqa": 240_000 + 10_000, "follow": 544_000}
+
+
+def test_paper_recipe_plans_within_two_percent(capsys):
+    r = recipe.load(MANIFESTS / "uninavid-3.6m.toml")
+    slices = recipe.plan(r)
+    for task, want in PAPER.items():
+        got = sum(s.planned_samples for s in slices if s.task == task)
+        assert abs(got - want) / want <= 0.02, (task, got, want)
+    assert cli.main(["rollout", "--recipe", str(MANIFESTS / "uninavid-3.6m.toml"), "--dry-run"]) == 0
+    out = capsys.readouterr().out
+    assert "core-hours" in out and "dagger" in out and "GB" in out
+
+
+@pytest.mark.parametrize("text, message", [
+    ('name = "x"\nbogus = 1\n', "unknown keys ['bogus']"),
+    ('name = "x"\n', "missing keys"),
+    ("[table]\nname = 1\n", "unknown keys ['table']"),
+    ("name = = 2", "not valid TOML"),
+])
+def test_bad_recipes_are_one_line_errors(tmp_path, capsys, text, message):
+    path = tmp_path / "r.toml"
+    path.write_text(text)
+    assert cli.main(["rollout", "--recipe", str(path), "--dry-run"]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+
+
+def test_bad_recipe_values(tmp_path, capsys):
+    base = (MANIFESTS / "smoke.toml").read_text()
+    for old, new, message in (("follow_samples = 340", "follow_samples = -3", "follow_samples must be >= 0"),
+                              ("width = 96", 'width = "wide"', "width must be a whole number"),
+                              ("radius_m = [0.1, 0.3]", "radius_m = [0.1]", "radius_m must be a pair")):
+        path = tmp_path / "r.toml"
+        path.write_text(base.replace(old, new))
+        assert cli.main(["rollout", "--recipe", str(path), "--dry-run"]) == 2
+        assert message in capsys.readouterr().err
+
+
+def test_smoke_recipe_makes_all_four_tasks(tmp_path):
+    out = tmp_path / "smoke"
+    assert cli.main(["rollout", "--recipe", str(MANIFESTS / "smoke.toml"), "--task", "all", "--out", str(out),
+                     "--quiet", "--workers", "1"]) == 0
+    assert cli.main(["validate", str(out)]) == 0
+    shards = [json.loads((d / "manifest.json").read_text()) for d in (out / "shards").iterdir()]
+    assert {m["task"] for m in shards} == {"vln", "objectnav", "eqa", "follow"}
+    assert any(m["source"] == "dagger-r1" for m in shards)
+
+
+def test_ray_executor_writes_the_local_executors_rows(tmp_path):
+    pytest.importorskip("ray")
+    local, remote = tmp_path / "local", tmp_path / "ray"
+    assert rollout(local, "--shards", "2", "--episodes-per-shard", "2", "--workers", "1") == 0
+    assert rollout(remote, "--shards", "2", "--episodes-per-shard", "2", "--executor", "ray") == 0
+    assert cli.main(["validate", str(remote)]) == 0
+    for table in ("samples", "episodes", "instructions"):
+        assert read_all(local, table).equals(read_all(remote, table))
+    a, b = read_all(local, "frames"), read_all(remote, "frames")
+    assert a.drop(["rgb"]).equals(b.drop(["rgb"]))  # poses, actions; pixels too on this one machine:
+    assert a.column("rgb").equals(b.column("rgb"))
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory):
+    root = tmp_path_factory.mktemp("ex")
+    assert rollout(root, "--shards", "1", "--episodes-per-shard", "2", "--workers", "1") == 0
+    assert rollout(root, "--task", "eqa", "--shards", "1", "--episodes-per-shard", "1", "--workers", "1") == 0
+    out = root / "uninavid"
+    assert cli.main(["export", str(root), "--format", "uninavid", "--out", str(out)]) == 0
+    return root, out
+
+
+def test_uninavid_export_reads_back(exported):
+    root, out = exported
+    with open(out / "uninavid.json") as f:
+        records = json.load(f)
+    assert isinstance(records, list) and len({r["id"] for r in records}) == len(records)
+    samples = {}
+    for ep in open_dataset(root).episodes():
+        for s in ep.samples:
+            samples[s.sample_id] = (ep, s)
+    assert len(records) == len(samples)
+    checked = 0
+    for r in records[::7]:
+        sid = Path(r["video"]).stem
+        ep, s = samples[sid]
+        human, gpt = r["conversations"][0]["value"], r["conversations"][1]["value"]
+        if s.kind == "answer":
+            assert "NAV_ID" not in r["id"] and human == s.instruction and gpt == s.answer
+        else:
+            assert r["id"] == f"NAV_ID_{ep.info['task'].upper()}_{s.episode_id}_{s.start_step}_{s.step}"
+            assert human == REFERENCE_PROMPT.format(s.instruction)  # byte for byte
+            assert gpt.split() == [("stop", "forward", "left", "right")[a] for a in s.actions]
+        with av.open(str(out / r["video"])) as c:
+            stream = c.streams.video[0]
+            frames = [f.to_ndarray(format="rgb24") for f in c.decode(video=0)]
+            assert stream.average_rate == 1
+        assert len(frames) == s.step - s.start_step + 1
+        diff = np.abs(frames[-1].astype(int) - ep.frames[s.step].astype(int)).mean()
+        assert diff < 6.0  # the same frame, within codec noise
+        checked += 1
+    assert checked >= 5
+
+
+def test_uninavid_export_resumes_and_balances(exported, tmp_path, capsys):
+    root, out = exported
+    assert cli.main(["export", str(root), "--format", "uninavid", "--out", str(out)]) == 0
+    assert "2 kept from before" in capsys.readouterr().out
+    bal = tmp_path / "bal"
+    assert cli.main(["export", str(root), "--format", "uninavid", "--out", str(bal), "--balance"]) == 0
+    records = json.loads((bal / "uninavid.json").read_text())
+    firsts = [r["conversations"][1]["value"].split()[0] for r in records if r["id"].startswith("NAV_ID")]
+    share = {k: firsts.count(k) / len(firsts) for k in ("forward", "left", "right", "stop")}
+    for k, w in {"forward": 3.5, "left": 2, "right": 2, "stop": 1.5}.items():
+        assert share[k] == pytest.approx(w / 9, abs=0.02)
+    assert len({r["id"] for r in records}) == len(records)
