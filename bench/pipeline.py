@@ -21,7 +21,7 @@ import time
 from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
-os.environ.setdefault("LP_NUM_THREADS", "1")  # as the runner's worker processes render
+os.environ.setdefault("LP_NUM_THREADS", "0")  # as the runner's worker processes render
 
 import numpy as np  # noqa: E402
 import pyarrow.parquet as pq  # noqa: E402

@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
-os.environ.setdefault("LP_NUM_THREADS", "1")
+os.environ.setdefault("LP_NUM_THREADS", "0")
 
 from datagen import recipe, runner  # noqa: E402
 from datagen.config import RolloutConfig  # noqa: E402

@@ -9,9 +9,9 @@ Consecutive episodes share a scene, so scene generation, compilation, the render
 distance fields are reused within a shard.
 
 Workers are processes started with `spawn` (never forked after an EGL context exists),
-each with `LP_NUM_THREADS=1` and its own renderer. A lock on the output root keeps two
-runs from writing the same dataset; it is a `flock`, so the kernel releases it when a run
-dies.
+each with its own renderer and `LP_NUM_THREADS=0` (llvmpipe rasterizes in the calling
+thread). A lock on the output root keeps two runs from writing the same dataset; it is a
+`flock`, so the kernel releases it when a run dies.
 """
 
 from __future__ import annotations
@@ -473,7 +473,7 @@ _QUEUE = None
 def _init_worker(q) -> None:
     global _QUEUE
     _QUEUE = q
-    os.environ["LP_NUM_THREADS"] = "1"
+    os.environ["LP_NUM_THREADS"] = "0"
     os.environ.setdefault("MUJOCO_GL", "egl")
 
 
@@ -513,7 +513,7 @@ def _run_pool(config, todo, root: Path, workers: int, tick) -> list[dict]:
 
 
 # -- Ray --------------------------------------------------------------------------------------
-_WORKER_ENV = {"LP_NUM_THREADS": "1", "MUJOCO_GL": "egl"}
+_WORKER_ENV = {"LP_NUM_THREADS": "0", "MUJOCO_GL": "egl"}
 
 
 def _ray_shard(config: RolloutConfig, shard: int, root: str) -> dict:
