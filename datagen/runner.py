@@ -84,7 +84,7 @@ def plan_one(config: RolloutConfig, ctx, index: int, keep_failures: bool = False
 
 
 # -- one shard ---------------------------------------------------------------------------------
-def run_shard(config: RolloutConfig, shard: int, root: Path, progress=None) -> dict:
+def run_shard(config: RolloutConfig, shard: int, root: Path, progress=None, plan_inline: bool = False) -> dict:
     """Write shard `shard` of `config` under `root` and return its manifest."""
     from datagen import rollout
     from datagen.store.parquet_sink import ShardWriter
@@ -100,12 +100,12 @@ def run_shard(config: RolloutConfig, shard: int, root: Path, progress=None) -> d
     if config.policy:
         header["dagger"] = {"round": config.dagger_round, "beta": config.beta, "beta_p": config.beta_p,
                             "policy": config.policy, "policy_digest": config.policy_digest}
-        return _run_dagger_shard(config, episodes, root, name, header, progress)
+        return _run_dagger_shard(config, episodes, root, name, header, progress, plan_inline)
     scenes = []
     with ShardWriter(root, name, header) as writer:
         with ThreadPoolExecutor(1) as encoder, _mcap(config, writer) as mcap:  # both closed before finish
             sim = occupancy = None
-            for spec, plan, why in _planned(config, episodes):
+            for spec, plan, why in _planned(config, episodes, plan_inline):
                 if plan is None:
                     dropped[why] += 1
                     if progress:
@@ -133,7 +133,8 @@ def run_shard(config: RolloutConfig, shard: int, root: Path, progress=None) -> d
         return writer.finish({"dropped": dropped, "scenes": scenes})
 
 
-def _run_dagger_shard(config: RolloutConfig, episodes: range, root: Path, name, header: dict, progress) -> dict:
+def _run_dagger_shard(config: RolloutConfig, episodes: range, root: Path, name, header: dict, progress,
+                      plan_inline: bool = False) -> dict:
     """A DAgger shard: the learner drives, so frames render as it goes (no planning ahead);
     an episode whose policy fails is dropped and counted, never half-written."""
     from datagen import dagger, policies, rollout
@@ -147,7 +148,7 @@ def _run_dagger_shard(config: RolloutConfig, episodes: range, root: Path, name, 
     with ShardWriter(root, name, header) as writer, _mcap(config, writer) as mcap:
         sim = ctx = occupancy = None
         try:
-            for spec, gt, why in _planned(config, episodes):
+            for spec, gt, why in _planned(config, episodes, plan_inline):
                 if gt is not None and (ctx is None or ctx.spec is not spec):
                     if sim is not None:
                         sim.close()
@@ -197,13 +198,18 @@ def _occupancy(spec):
     return occ, frame.x0, frame.y0, frame.cell
 
 
-def _planned(config: RolloutConfig, episodes: range):
+def _planned(config: RolloutConfig, episodes: range, inline: bool = False):
     """(scene spec, plan or None, reason) for each episode, planned in a helper process.
 
     Planning (numpy and Python) and rendering (MuJoCo and llvmpipe) then run side by side
-    on their own cores; a thread would fight the renderer for the GIL. Results do not
-    depend on where planning runs: each episode's randomness is its own.
+    on their own cores; a thread would fight the renderer for the GIL. When every core
+    already renders (`inline`), a helper would only add a process per core: planning then
+    runs in the rendering process (2 workers on 2 cores: 485 -> 540 frames/s). Results do
+    not depend on where planning runs: each episode's randomness is its own.
     """
+    if inline:
+        yield from _plan_inline(config, episodes)
+        return
     planner = _Planner.get()
     spec = None
     try:
@@ -213,6 +219,18 @@ def _planned(config: RolloutConfig, episodes: range):
     except BaseException:
         _Planner.close()  # it may hold work for episodes nobody will read
         raise
+
+
+def _plan_inline(config: RolloutConfig, episodes: range):
+    from datagen.episode import SceneContext
+    from datagen.world import scenegen
+
+    ctx = None
+    for index in episodes:
+        seed = scene_seed(config, index)
+        if ctx is None or ctx.spec.seed != seed:
+            ctx = SceneContext.build(scenegen.generate(seed, max_radius=max(0.3, config.radius_m[1])))
+        yield (ctx.spec, *plan_one(config, ctx, index))
 
 
 class _Planner:
@@ -468,11 +486,12 @@ def _record_shard(root: Path, manifest: dict) -> None:
 
 # -- the process pool --------------------------------------------------------------------------
 _QUEUE = None
+_INLINE = False
 
 
-def _init_worker(q) -> None:
-    global _QUEUE
-    _QUEUE = q
+def _init_worker(q, inline: bool) -> None:
+    global _QUEUE, _INLINE
+    _QUEUE, _INLINE = q, inline
     os.environ["LP_NUM_THREADS"] = "0"
     os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -483,7 +502,7 @@ def _worker_tick(episodes: int, frames: int) -> None:
 
 
 def _worker_shard(config: RolloutConfig, shard: int, root: str) -> dict:
-    return run_shard(config, shard, Path(root), _worker_tick)
+    return run_shard(config, shard, Path(root), _worker_tick, plan_inline=_INLINE)
 
 
 
@@ -493,8 +512,10 @@ def _run_pool(config, todo, root: Path, workers: int, tick) -> list[dict]:
     ctx = mp.get_context("spawn")
     q = ctx.Queue()
     manifests = []
-    with ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx, initializer=_init_worker,
-                             initargs=(q,)) as pool:
+    n = min(workers, len(todo))
+    inline = n >= (os.cpu_count() or 1)  # every core renders: no planner processes beside them
+    with ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_init_worker,
+                             initargs=(q, inline)) as pool:
         pending = {pool.submit(_worker_shard, config, k, str(root)) for k in todo}
         try:
             while pending:
@@ -520,7 +541,7 @@ def _ray_shard(config: RolloutConfig, shard: int, root: str) -> dict:
     """One shard as a Ray task: the worker process renders (its own EGL context), writes the
     shard straight into the output directory, and returns its manifest."""
     os.environ.update({k: os.environ.get(k, v) for k, v in _WORKER_ENV.items()})
-    return run_shard(config, shard, Path(root))
+    return run_shard(config, shard, Path(root), plan_inline=True)  # a task holds one CPU
 
 
 def _run_ray(config, todo, root: Path, address: str | None, tick) -> list[dict]:
