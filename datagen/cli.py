@@ -24,8 +24,8 @@ def _nonneg_int(text: str) -> int:
         v = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {v}")
+    if not 0 <= v < 2**63:
+        raise argparse.ArgumentTypeError(f"must be within 0 and 2**63, got {v}")
     return v
 
 
@@ -153,7 +153,8 @@ def _run_rollout(args) -> int:
         return _run_recipe(args)
     if args.dry_run or args.policy:
         raise ConfigError("--dry-run and --policy go with --recipe (for DAgger without one: datagen dagger)")
-    config = RolloutConfig(task=args.task or "vln", split=args.split, seed=args.seed, episodes_per_shard=args.episodes_per_shard,
+    config = RolloutConfig(task="vln" if args.task is None else args.task, split=args.split, seed=args.seed,
+                           episodes_per_shard=args.episodes_per_shard,
                            episodes_per_scene=args.episodes_per_scene, width=args.width, height=args.height,
                            max_steps=args.max_steps, mcap=args.mcap, expert=args.expert,
                            lowlevel_share=args.lowlevel_share)
@@ -171,7 +172,7 @@ def _run_recipe(args) -> int:
     from datagen import dagger, recipe, runner
 
     r = recipe.load(args.recipe)
-    task = args.task or "all"
+    task = "all" if args.task is None else args.task
     slices = recipe.plan(r, recipe.TASKS if task == "all" else (task,), args.scale, args.policy)
     if args.dry_run:
         print(recipe.describe(r, slices, args.scale))
@@ -480,6 +481,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv_used = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -491,7 +493,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"datagen: error: {e}", file=sys.stderr)
         return e.exit_code
     except KeyboardInterrupt:
-        print("datagen: interrupted", file=sys.stderr)
+        resumable = bool(argv_used) and argv_used[0] in ("rollout", "dagger")
+        hint = ""
+        if resumable:
+            args = [a for a in argv_used if a != "--resume"]
+            hint = f"; finished shards are kept, half-written ones removed. Resume with: datagen {' '.join(args)} --resume"
+        print(f"datagen: interrupted{hint}", file=sys.stderr)
         return 130
 
 

@@ -52,12 +52,12 @@ class RolloutConfig:
         get_task(self.task)
         if self.split not in scenegen.SPLITS:
             raise ConfigError(f"unknown split {self.split!r}; use one of {', '.join(scenegen.SPLITS)}")
-        if not isinstance(self.seed, int) or self.seed < 0:
+        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or not 0 <= self.seed < 2**63:
             raise ConfigError(f"seed must be a whole number >= 0, got {self.seed!r}")
-        for name in ("episodes_per_shard", "episodes_per_scene", "max_steps"):
+        for name, top in (("episodes_per_shard", 100_000), ("episodes_per_scene", 100_000), ("max_steps", 100_000)):
             v = getattr(self, name)
-            if not isinstance(v, int) or v < 1:
-                raise ConfigError(f"{name.replace('_', '-')} must be a whole number >= 1, got {v!r}")
+            if not isinstance(v, int) or isinstance(v, bool) or not 1 <= v <= top:
+                raise ConfigError(f"{name.replace('_', '-')} must be a whole number 1-{top:,d}, got {v!r}")
         check_resolution(self.width, self.height)
         if not 10.0 <= self.hfov_deg <= 150.0:
             raise ConfigError(f"hfov must be 10-150 degrees, got {self.hfov_deg}")

@@ -26,6 +26,7 @@ import shutil
 import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, ThreadPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -36,6 +37,8 @@ from datagen.store import layout
 from datagen.store.sha import write_json_atomic
 
 SAMPLING_ATTEMPTS = 5
+MAX_SHARDS = 1_000_000
+MAX_WORKERS = 1024
 
 
 # -- what an episode and a scene are -------------------------------------------------------
@@ -377,10 +380,10 @@ def run(config: RolloutConfig, shards: int, root: Path, workers: int = 1, resume
     process pool or (executor "ray") as Ray tasks: the same shard function either way."""
     if executor not in ("local", "ray"):
         raise ConfigError(f"unknown executor {executor!r}; use local or ray")
-    if shards < 1:
-        raise ConfigError(f"--shards must be >= 1, got {shards}")
-    if workers < 1:
-        raise ConfigError(f"--workers must be >= 1, got {workers}")
+    if not 1 <= shards <= MAX_SHARDS:
+        raise ConfigError(f"--shards must be 1-{MAX_SHARDS:,d}, got {shards}")
+    if not 1 <= workers <= MAX_WORKERS:
+        raise ConfigError(f"--workers must be 1-{MAX_WORKERS}, got {workers}")
     root = Path(root)
     prepare_output(root)
     t0 = time.perf_counter()
@@ -422,6 +425,11 @@ def run(config: RolloutConfig, shards: int, root: Path, workers: int = 1, resume
                     manifests.append(m)
             else:
                 manifests = _run_pool(config, todo, root, workers, tick)
+        except BaseException:
+            close_planner()
+            _clear_temp(root)  # half-written shards of this run: only whole shards stay
+            _reconcile(root, config, shards)  # and every whole one is in the dataset manifest
+            raise
         finally:
             bar.close()
             close_planner()
@@ -434,6 +442,16 @@ def run(config: RolloutConfig, shards: int, root: Path, workers: int = 1, resume
             dropped[key] = dropped.get(key, 0) + n
     return RunReport(root, [m["shard"] for m in manifests], [str(shard_name(config, k)) for k in skipped],
                      totals["episodes"], totals["frames"], totals["samples"], dropped, time.perf_counter() - t0)
+
+
+def _reconcile(root: Path, config: RolloutConfig, shards: int) -> None:
+    """Record shards that landed on disk while the run was being stopped (a worker renamed
+    its shard into place before the driver could record it)."""
+    listed = load_dataset_manifest(root).get("shards", {})
+    for k in range(shards):
+        name = str(shard_name(config, k))
+        if name not in listed and shard_is_done(root, config, k):
+            _record_shard(root, json.loads((layout.shard_dir(root, name) / layout.SHARD_MANIFEST).read_text()))
 
 
 def _bar(total: int, enabled: bool):
@@ -522,13 +540,20 @@ def _run_pool(config, todo, root: Path, workers: int, tick) -> list[dict]:
                 done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
                 _drain(q, tick)
                 for fut in done:
-                    m = fut.result()
+                    try:
+                        m = fut.result()
+                    except BrokenProcessPool:
+                        raise StoreError(f"a worker process died (killed, or out of memory) after {len(manifests)} "
+                                         f"of {len(todo)} shards; every finished shard is kept: rerun with --resume"
+                                         ) from None
                     _record_shard(root, m)
                     manifests.append(m)
             _drain(q, tick)
         except BaseException:
             for fut in pending:
                 fut.cancel()
+            for proc in list(getattr(pool, "_processes", {}).values()):  # stop now, not after their shards
+                proc.terminate()
             raise
     return sorted(manifests, key=lambda m: m["shard_index"])
 

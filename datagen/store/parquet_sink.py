@@ -80,8 +80,12 @@ class ShardWriter:
 
     def add_episode(self, episode: dict, frames: dict, samples: dict, instructions: dict) -> None:
         """Append one episode: its row, its frames (column lists), its samples and instructions."""
-        self._frames.write_table(pa.Table.from_pydict(frames, schema=arrow_schema("frames")),
-                                 row_group_size=max(len(frames["step"]), 1))
+        try:
+            self._frames.write_table(pa.Table.from_pydict(frames, schema=arrow_schema("frames")),
+                                     row_group_size=max(len(frames["step"]), 1))
+        except OSError as e:  # a full disk, a file-size limit: the temp shard is dropped on exit
+            raise StoreError(f"writing shard {self.name} under {self.root} failed: {e.strerror or e} "
+                             f"(is the disk full?); free space and rerun with --resume") from None
         self.frame_rows += len(frames["step"])
         for table, cols in (("episodes", episode), ("samples", samples), ("instructions", instructions)):
             store = self.rows[table]
