@@ -5,7 +5,7 @@ and the projected core-hours of manifests/uninavid-3.6m.toml at the measured spe
 Bare loop: 1 process rendering F frames, then 2 processes rendering F frames each at
 once (same scene, same poses, 224x224). Pipeline: `datagen rollout` of the same VLN shards
 with --workers 1, then --workers 2. Target: pipeline scaling >= 0.9 x bare scaling.
-Usage: python bench/scale.py [--shards 4] [--episodes-per-shard 6] [--frames 600]
+Usage: python bench/scale.py [--shards 8] [--episodes-per-shard 8] [--frames 1500] [--repeats 3]
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import multiprocessing as mp
 import os
+import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -75,15 +76,21 @@ def pipeline_fps(workers: int, shards: int, per_shard: int, size: int) -> float:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--shards", type=int, default=4)
-    ap.add_argument("--episodes-per-shard", type=int, default=6)
-    ap.add_argument("--frames", type=int, default=600)
+    ap.add_argument("--shards", type=int, default=8)
+    ap.add_argument("--episodes-per-shard", type=int, default=8)
+    ap.add_argument("--frames", type=int, default=1500)
     ap.add_argument("--size", type=int, default=224)
+    ap.add_argument("--repeats", type=int, default=3, help="interleaved repetitions; medians are compared")
     args = ap.parse_args()
-    b1, b2 = bare_fps(1, args.frames, args.size), bare_fps(2, args.frames, args.size)
-    p1 = pipeline_fps(1, args.shards, args.episodes_per_shard, args.size)
-    p2 = pipeline_fps(2, args.shards, args.episodes_per_shard, args.size)
+    runs = {"b1": [], "b2": [], "p1": [], "p2": []}
+    for _ in range(args.repeats):  # interleaved, so a slow spell of the machine hits all four alike
+        runs["b1"].append(bare_fps(1, args.frames, args.size))
+        runs["b2"].append(bare_fps(2, args.frames, args.size))
+        runs["p1"].append(pipeline_fps(1, args.shards, args.episodes_per_shard, args.size))
+        runs["p2"].append(pipeline_fps(2, args.shards, args.episodes_per_shard, args.size))
+    b1, b2, p1, p2 = (statistics.median(runs[k]) for k in ("b1", "b2", "p1", "p2"))
     bare, pipe = b2 / b1, p2 / p1
+    print("runs (frames/s): " + "; ".join(f"{k} " + ", ".join(f"{v:.0f}" for v in vs) for k, vs in runs.items()))
     print(f"bare render loop: 1 process {b1:.0f} frames/s, 2 processes {b2:.0f} frames/s: scaling {bare:.2f}")
     print(f"pipeline (datagen rollout): 1 worker {p1:.0f} frames/s, 2 workers {p2:.0f} frames/s: scaling {pipe:.2f}")
     print(f"pipeline scaling / bare scaling = {pipe / bare:.2f} (target >= 0.9)")

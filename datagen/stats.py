@@ -144,10 +144,14 @@ def compute(root: str | Path) -> dict:
     out["navid_balance"] = NAVID_BALANCE
     texts = instructions.column("text").to_pylist()
     srcs = instructions.column("source").to_pylist()
-    out["language"] = {"original": language([t for t, s in zip(texts, srcs) if s == "generated"])}
-    augmented = [t for t, s in zip(texts, srcs) if s != "generated"]
-    if augmented:
-        out["language"]["augmented"] = language(texts)
+    original = [t for t, s in zip(texts, srcs) if s == "generated"]
+    out["language"] = {"original": language(original)}
+    augmented = [t for t, s in zip(texts, srcs) if s.startswith("augmented:")]
+    if augmented:  # the corpus a trainer sees with the variants: originals and variants together
+        out["language"]["augmented"] = language(original + augmented)
+    lowlevel = [t for t, s in zip(texts, srcs) if s == "lowlevel"]
+    if lowlevel:
+        out["language"]["lowlevel"] = language(lowlevel)
     out["runs"] = _runs(Path(root))
     return out
 
