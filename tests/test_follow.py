@@ -87,9 +87,25 @@ def test_humans_are_distinct_and_walk_only_where_free(follow_plans):
                 assert np.hypot(*(a - b).T).min() >= APART_M
 
 
-def test_follow_rollout_validates(tmp_path):
+def test_follow_rollout_validates_and_logs_the_humans(tmp_path):
+    import json
+
+    import pyarrow.parquet as pq
+    from mcap.reader import make_reader
+
     from datagen import cli
 
     out = tmp_path / "f"
-    assert rollout(out, "--task", "follow", "--shards", "1", "--episodes-per-shard", "2", "--workers", "1") == 0
+    assert rollout(out, "--task", "follow", "--shards", "1", "--episodes-per-shard", "2", "--workers", "1",
+                   "--mcap") == 0
     assert cli.main(["validate", str(out)]) == 0
+    shard = next(d for d in (out / "shards").iterdir() if not d.name.startswith("."))
+    ep = pq.read_table(shard / "episodes.parquet").to_pylist()[0]
+    goal = json.loads(ep["goal"])
+    assert set(goal["tracks"]) == set(goal["humans"]) and all(len(t) == ep["num_frames"] for t in goal["tracks"].values())
+    with open(shard / "episodes.mcap", "rb") as f:
+        first = next(json.loads(m.data) for _, _, m in make_reader(f).iter_messages(topics=["/humans"]))
+    assert {e["id"] for e in first["entities"]} == {f"human/{k}" for k in goal["humans"]}
+    x, y, _ = goal["tracks"][goal["target"]][0]
+    target = next(e for e in first["entities"] if e["id"] == f"human/{goal['target']}")
+    assert target["cylinders"][0]["pose"]["position"]["x"] == x

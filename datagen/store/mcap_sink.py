@@ -79,6 +79,24 @@ def scene_entities(spec, stamp: dict) -> list[dict]:
     return entities
 
 
+def human_entities(tracks: dict, t: int, stamp: dict) -> list[dict]:
+    """Each human of a following episode at step t: a body in its top's colour and a head."""
+    from datagen.world.humans import AVATARS, HUMAN_RADIUS_M
+
+    colors = {a.key: a.top_color for a in AVATARS}
+    out = []
+    for key, track in sorted(tracks.items()):
+        x, y, yaw = track[min(t, len(track) - 1)]
+        d = 2 * HUMAN_RADIUS_M
+        out.append({"timestamp": stamp, "frame_id": wk.FRAME_WORLD, "id": f"human/{key}", "lifetime": {"sec": 0, "nsec": 0},
+                    "frame_locked": False, "metadata": [{"key": "avatar", "value": key}],
+                    "cylinders": [{"pose": _pose(x, y, 0.75, yaw), "size": {"x": d, "y": d, "z": 1.5}, "bottom_scale": 1.0,
+                                   "top_scale": 1.0, "color": _color(colors.get(key, "gray"))}],
+                    "spheres": [{"pose": _pose(x, y, 1.62, yaw), "size": {"x": 0.24, "y": 0.24, "z": 0.24},
+                                 "color": _color("beige")}]})
+    return out
+
+
 def occupancy_grid(occ: np.ndarray, x0: float, y0: float, cell: float, stamp: dict) -> dict:
     """A foxglove.Grid of the occupancy (0 free, 100 occupied), rows along +y."""
     data = (occ.astype(np.uint8) * 100).tobytes()
@@ -130,9 +148,12 @@ class McapSink:
                                       "poses": [_pose(x, y, 0.0, yaw) for x, y, yaw in
                                                 zip(frames["x"], frames["y"], frames["yaw"])]})
         n = len(frames["step"])
+        tracks = json.loads(episode.get("goal") or "{}").get("tracks") if episode.get("task") == "follow" else None
         for t in range(n):
             ts_ns = t0 + t * wk.STEP_NS
             st = _time(ts_ns)
+            if tracks:
+                self._put(wk.TOPIC_HUMANS, ts_ns, {"deletions": [], "entities": human_entities(tracks, t, st)}, t)
             self._put(wk.TOPIC_TF, ts_ns, {"timestamp": st, "parent_frame_id": wk.FRAME_WORLD,
                                            "child_frame_id": wk.FRAME_AGENT,
                                            "translation": {"x": frames["x"][t], "y": frames["y"][t], "z": 0.0},

@@ -177,7 +177,9 @@ def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodi
         scene_seed=spec.seed, embodiment=embodiment, actions=actions, poses=poses,
         instructions=[InstructionText(f"{eid}-gen", "generated", "follow", instruction(rng, target))],
         goal={"type": "human", "target": target.key, "description": target.description,
-              "humans": [a.key for a in chosen]},
+              "humans": [a.key for a in chosen],
+              # where every human is at each step (x, y, yaw; mm): the target's track is the task's ground truth
+              "tracks": {k: [[round(v[0], 3), round(v[1], 3), round(v[2], 3)] for v in states[k]] for k in states}},
         success=success,
         metrics={"path_length": path_length(poses), "geodesic_distance": 0.0, "spl": 0.0, "distance_to_goal": dist,
                  "following_rate": fr_hits / len(actions), "robot_collisions": robot_hits,
