@@ -70,8 +70,8 @@ class RolloutConfig:
             raise ConfigError(f"task {self.task} has no expert {self.expert!r}; "
                               f"choose one of: default{''.join(', ' + e for e in experts)}")
         if self.policy:
-            if self.task != "vln":
-                raise ConfigError(f"DAgger relabels VLN routes; --task {self.task} has no relabeler yet (use --task vln)")
+            if self.task not in ("vln", "objectnav"):
+                raise ConfigError(f"DAgger relabels VLN and ObjectNav; --task {self.task} has no relabeler yet")
             if not isinstance(self.dagger_round, int) or self.dagger_round < 1:
                 raise ConfigError(f"DAgger rounds count from 1, got {self.dagger_round!r}")
             if not 0.0 <= self.beta_p <= 1.0:

@@ -20,9 +20,10 @@ from datagen.episode import EpisodePlan
 from datagen.policies import EpisodeInfo, Policy, check_actions
 from datagen.rng import make_rng
 from datagen.world.actions import Action, step
-from experts.dagger import Relabeler
+from experts.dagger import ObjectRelabeler, Relabeler
 
-SUCCESS_M = 3.0
+SUCCESS_M = 3.0  # VLN
+DRIVEN_TASKS = ("vln", "objectnav")  # tasks with a relabeler: DAgger and eval
 
 
 @dataclass
@@ -39,7 +40,7 @@ def drive(ctx, gt: EpisodePlan, policy: Policy, beta: float, rng: np.random.Gene
 
     emb = gt.embodiment
     navmap = ctx.navmap(emb.radius)
-    relabeler = Relabeler(navmap, [tuple(w) for w in gt.goal["waypoints"]], gt.poses)
+    relabeler, goal_distance, success_m, reference = _goal(ctx, gt, navmap)
     text = gt.instruction.text
     eid = gt.episode_id.replace(f"-{gt.source}-", f"-{source}-", 1)
     policy.reset(EpisodeInfo(eid, gt.task, text, gt.goal))
@@ -68,16 +69,14 @@ def drive(ctx, gt: EpisodePlan, policy: Policy, beta: float, rng: np.random.Gene
         if action == Action.STOP:
             break
         pose, _ = step(pose, action, navmap)
-    gx, gy = gt.goal["x"], gt.goal["y"]
-    final = poses[-1]
-    dist = math.hypot(final.x - gx, final.y - gy)
+    dist = goal_distance(poses[-1])
     stopped = actions[-1] == Action.STOP
-    success = stopped and dist <= SUCCESS_M
+    success = stopped and dist <= success_m
     path = sum(math.hypot(b.x - a.x, b.y - a.y) for a, b in zip(poses, poses[1:]))
-    ref = float(gt.metrics.get("reference_path_length", gt.metrics.get("path_length", 0.0)))
-    oracle = min(math.hypot(p.x - gx, p.y - gy) for p in poses) <= SUCCESS_M
+    oracle = min(goal_distance(p) for p in poses) <= success_m
     metrics = {"path_length": path, "geodesic_distance": gt.metrics.get("geodesic_distance", 0.0),
-               "reference_path_length": ref, "distance_to_goal": dist, "spl": ref / max(path, ref, 1e-9) if success else 0.0,
+               "reference_path_length": reference, "distance_to_goal": dist,
+               "spl": reference / max(path, reference, 1e-9) if success else 0.0,
                "oracle_success": bool(oracle), "steps": len(actions), "stopped": bool(stopped), "beta": beta,
                "learner_steps": actors.count("learner"), "expert_steps": actors.count("expert")}
     plan = replace(gt, episode_id=eid, source=source, actions=actions, poses=poses, labels=labels,
@@ -88,6 +87,24 @@ def drive(ctx, gt: EpisodePlan, policy: Policy, beta: float, rng: np.random.Gene
     return Driven(plan, jpegs)
 
 
+def _goal(ctx, gt: EpisodePlan, navmap):
+    """(relabeler, distance to the goal from a pose, success radius, reference length for SPL)."""
+    if gt.task == "vln":
+        gx, gy = gt.goal["x"], gt.goal["y"]
+        ref = float(gt.metrics.get("reference_path_length", gt.metrics.get("path_length", 0.0)))
+        return (Relabeler(navmap, [tuple(w) for w in gt.goal["waypoints"]], gt.poses),
+                lambda p: math.hypot(p[0] - gx, p[1] - gy), SUCCESS_M, ref)
+    if gt.task == "objectnav":
+        from datagen.tasks import objectnav
+        from experts.explorer import APPROACH_M
+
+        instances = [o for o in ctx.spec.objects if o.id in set(gt.goal["instances"])]
+        return (ObjectRelabeler(navmap, instances, gt.poses, APPROACH_M),
+                lambda p: min(o.distance_to(p[0], p[1]) for o in instances), objectnav.SUCCESS_M,
+                float(gt.metrics["geodesic_distance"]))
+    raise ValueError(f"no relabeler for task {gt.task}")
+
+
 def episode_rng(config: RolloutConfig, index: int) -> np.random.Generator:
     return make_rng(config.seed, "dagger", config.task, config.split, config.dagger_round, index)
 
@@ -96,7 +113,8 @@ def episode_rng(config: RolloutConfig, index: int) -> np.random.Generator:
 def evaluate(policy_spec: str, task: str = "vln", split: str = "val", episodes: int = 20, seed: int = 0,
              width: int = 224, height: int = 224, max_steps: int = 500, timeout_s: float = 10.0,
              progress: bool = False) -> dict:
-    """The learner alone (beta 0, no takeover) on held-out episodes: SR, OS, SPL, NE, TL."""
+    """The learner alone (beta 0, no takeover) on held-out episodes: SR, OS, SPL, NE, TL.
+    NE is the final distance to the goal point (VLN) or to the nearest instance (ObjectNav)."""
     from tqdm import tqdm
 
     from datagen import policies
@@ -106,10 +124,10 @@ def evaluate(policy_spec: str, task: str = "vln", split: str = "val", episodes: 
     from datagen.world.sim import Sim
 
     config = RolloutConfig(task=task, split=split, seed=seed, width=width, height=height, max_steps=max_steps)
-    if task != "vln":
+    if task not in DRIVEN_TASKS:
         from datagen.errors import ConfigError
 
-        raise ConfigError(f"datagen eval scores VLN for now; --task {task} is not wired up yet (use --task vln)")
+        raise ConfigError(f"datagen eval scores {' and '.join(DRIVEN_TASKS)}; --task {task} is not wired up yet")
     policy = policies.load(policy_spec, timeout_s=timeout_s)
     rows, dropped = [], {"expert_failed": 0, "unsampled": 0, "policy_failed": 0}
     ctx = sim = None

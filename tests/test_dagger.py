@@ -218,3 +218,27 @@ class _Forward:
 
 def always_forward():
     return _Forward()
+
+
+def test_objectnav_dagger_and_eval(tmp_path):
+    """ObjectNav has a relabeler too: the shortest way to the nearest instance, from the learner's state."""
+    from datagen.dagger import evaluate
+    from experts.dagger import ObjectRelabeler
+    from experts.explorer import APPROACH_M
+
+    result = evaluate("expert", "objectnav", "val", episodes=6, width=64, height=48)
+    assert result["episodes"] >= 5 and result["SR"] >= 0.98
+    out = tmp_path / "o"
+    assert cli.main(["dagger", "--task", "objectnav", "--policy", "tests.test_dagger:always_forward", "--shards", "1",
+                     "--out", str(out), *DAGGER]) == 0
+    assert cli.main(["validate", str(out)]) == 0
+    shard = _shards(out)[0]
+    ep = pq.read_table(shard / "episodes.parquet").to_pylist()[0]
+    frames = [f for f in pq.read_table(shard / "frames.parquet").to_pylist() if f["episode_id"] == ep["episode_id"]]
+    labels = {r["sample_id"]: r["actions"] for r in pq.read_table(shard / "samples.parquet").to_pylist()}
+    ctx = SceneContext.build(scenegen.generate(ep["scene_seed"], max_radius=0.3))
+    navmap = ctx.navmap(ep["radius"])
+    goal = json.loads(ep["goal"])
+    fresh = ObjectRelabeler(navmap, [o for o in ctx.spec.objects if o.id in goal["instances"]], [], APPROACH_M)
+    for f in frames:
+        assert labels[sample_id(ep["episode_id"], "nav", 0, f["step"])] == fresh.label((f["x"], f["y"], f["yaw"]))
