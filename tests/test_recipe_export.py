@@ -137,3 +137,11 @@ def test_uninavid_export_resumes_and_balances(exported, tmp_path, capsys):
     for k, w in {"forward": 3.5, "left": 2, "right": 2, "stop": 1.5}.items():
         assert share[k] == pytest.approx(w / 9, abs=0.02)
     assert len({r["id"] for r in records}) == len(records)
+
+
+def test_uninavid_dry_run_counts_and_writes_nothing(exported, tmp_path, capsys):
+    root, out = exported
+    records = json.loads((out / "uninavid.json").read_text())
+    dry = tmp_path / "dry"
+    assert cli.main(["export", str(root), "--format", "uninavid", "--out", str(dry), "--dry-run"]) == 0
+    assert f"{len(records):,d} records" in capsys.readouterr().out and not dry.exists()

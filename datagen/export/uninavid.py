@@ -67,14 +67,22 @@ def export(root: Path, out: Path, instructions: str = "original", balance: bool 
     out = Path(out)
     parts = out / "parts"
     totals = Counter()
-    if dry_run:
+    if dry_run:  # from the samples' windows alone: nothing decoded
+        import pyarrow.parquet as pq
+
+        from datagen.store import layout, overlay
+
         for shard in ds.shards():
-            for ep in ds.shard_episodes(shard, None, mode):  # frames are decoded; their JPEG size estimates mp4
-                per = ep.frames[0].nbytes / 40  # H.264 at crf 18 is about 40x smaller than raw RGB here
-                for s in ep.samples:
-                    totals["records"] += 1
-                    totals["frames"] += len(s.video)
-                    totals["bytes"] += int(per * len(s.video))
+            eps = pq.read_table(shard.path / layout.table_file("episodes"), columns=["width", "height"]).to_pylist()
+            per = (eps[0]["width"] * eps[0]["height"] * 3 / 40) if eps else 0.0  # H.264 at crf 18: ~40x under raw
+            tables = [pq.read_table(shard.path / layout.table_file("samples"), columns=["start_step", "step"])]
+            tables += [t for o in overlay.names(shard.path)
+                       if (t := overlay.read(shard.path, o, "samples", ["start_step", "step"])) is not None]
+            for t in tables:
+                lengths = np.asarray(t.column("step")) - np.asarray(t.column("start_step")) + 1
+                totals["records"] += len(lengths)
+                totals["frames"] += int(lengths.sum())
+                totals["bytes"] += int(per * lengths.sum())
         say(f"{root}: {totals['records']:,d} records, {totals['frames']:,d} video frames, "
             f"about {totals['bytes'] / 1e6:,.1f} MB of mp4 (before --balance duplicates)")
         return dict(totals)
