@@ -224,15 +224,23 @@ def _planned(config: RolloutConfig, episodes: range, inline: bool = False):
         raise
 
 
-def _plan_inline(config: RolloutConfig, episodes: range):
+def _scene_context(config: RolloutConfig, index: int, scene: dict):
+    """(context, changed): the scene of episode `index`, kept in `scene` between episodes."""
     from datagen.episode import SceneContext
     from datagen.world import scenegen
 
-    ctx = None
+    key = (scene_seed(config, index), config.radius_m[1])
+    changed = scene.get("key") != key
+    if changed:
+        spec = scenegen.generate(key[0], max_radius=max(0.3, config.radius_m[1]))
+        scene.update(key=key, ctx=SceneContext.build(spec))
+    return scene["ctx"], changed
+
+
+def _plan_inline(config: RolloutConfig, episodes: range):
+    scene: dict = {}
     for index in episodes:
-        seed = scene_seed(config, index)
-        if ctx is None or ctx.spec.seed != seed:
-            ctx = SceneContext.build(scenegen.generate(seed, max_radius=max(0.3, config.radius_m[1])))
+        ctx, _ = _scene_context(config, index, scene)
         yield (ctx.spec, *plan_one(config, ctx, index))
 
 
@@ -284,20 +292,12 @@ def close_planner() -> None:
 
 def _planner_main(inbox, outbox) -> None:
     """The planner process: keeps the current scene's context between episodes."""
-    from datagen.episode import SceneContext
-    from datagen.world import scenegen
-
     scene: dict = {}
     while (job := inbox.get()) is not None:
         config, index, first = job
         try:
-            seed, key = scene_seed(config, index), (scene_seed(config, index), config.radius_m[1])
-            changed = scene.get("key") != key
-            if changed:
-                spec = scenegen.generate(seed, max_radius=max(0.3, config.radius_m[1]))
-                scene = {"key": key, "ctx": SceneContext.build(spec)}
-            send = scene["ctx"].spec if changed or first else None
-            outbox.put((send, *plan_one(config, scene["ctx"], index)))
+            ctx, changed = _scene_context(config, index, scene)
+            outbox.put((ctx.spec if changed or first else None, *plan_one(config, ctx, index)))
         except Exception as e:  # handed to the renderer, raised there
             outbox.put(e)
 
