@@ -15,14 +15,11 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import socket
-import time
-import urllib.error
-import urllib.request
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
+from datagen import net
 from datagen.errors import ConfigError
 
 PAPER_PROMPT = ("Given a robot navigation task instruction, rephrase the instruction to make its grammar and "
@@ -119,31 +116,18 @@ class LlmRephraser:
         headers = {"Content-Type": "application/json"}
         if self.config.api_key:
             headers["Authorization"] = f"Bearer {self.config.api_key}"
-        last = ""
-        for attempt in range(RETRIES + 1):
-            wait = BACKOFF_S * 2 ** attempt
-            self.requests += 1
-            req = urllib.request.Request(self.config.base_url + "/chat/completions", data=body, headers=headers,
-                                         method="POST")
-            try:
-                with urllib.request.urlopen(req, timeout=self.config.timeout_s) as resp:
-                    raw = resp.read()
-                try:
-                    content = json.loads(raw)["choices"][0]["message"]["content"]
-                except (ValueError, KeyError, IndexError, TypeError):
-                    raise LlmError(f"malformed answer {raw[:60]!r}") from None
-                if not isinstance(content, str) or not content.strip():
-                    raise LlmError("empty answer")
-                return content.strip().strip('"')
-            except urllib.error.HTTPError as e:
-                last = f"HTTP {e.code}"
-                if e.code not in (429, 500, 502, 503, 504):
-                    break
-                retry_after = e.headers.get("Retry-After") if e.headers else None
-                if retry_after and retry_after.strip().replace(".", "", 1).isdigit():
-                    wait = min(float(retry_after), MAX_WAIT_S)
-            except (urllib.error.URLError, socket.timeout, TimeoutError, ConnectionError) as e:
-                last = f"unreachable ({getattr(e, 'reason', e)})"
-            if attempt < RETRIES:
-                time.sleep(wait)
-        raise LlmError(last)
+        try:
+            raw = net.post(self.config.base_url + "/chat/completions", body, headers, self.config.timeout_s,
+                           RETRIES, BACKOFF_S, MAX_WAIT_S, on_attempt=self._count)
+        except net.NetError as e:
+            raise LlmError(str(e)) from None
+        try:
+            content = json.loads(raw)["choices"][0]["message"]["content"]
+        except (ValueError, KeyError, IndexError, TypeError):
+            raise LlmError(f"malformed answer {raw[:60]!r}") from None
+        if not isinstance(content, str) or not content.strip():
+            raise LlmError("empty answer")
+        return content.strip().strip('"')
+
+    def _count(self) -> None:
+        self.requests += 1

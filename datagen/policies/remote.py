@@ -11,13 +11,10 @@ from __future__ import annotations
 
 import base64
 import json
-import socket
-import time
-import urllib.error
-import urllib.request
 
 import numpy as np
 
+from datagen import net
 from datagen.policies import EpisodeInfo, Policy, PolicyError, check_actions
 from datagen.world.actions import TOKENS
 
@@ -53,31 +50,13 @@ class RemotePolicy(Policy):
         return check_actions([TOKENS.index(t) for t in tokens], f"policy server {self.url}/act")
 
     def _post(self, path: str, body: dict):
-        data = json.dumps(body).encode()
-        last = ""
-        for attempt in range(RETRIES + 1):
-            req = urllib.request.Request(self.url + path, data=data, method="POST",
-                                         headers={"Content-Type": "application/json"})
-            wait = BACKOFF_S * 2 ** attempt
-            try:
-                with urllib.request.urlopen(req, timeout=self.timeout_s) as resp:
-                    raw = resp.read()
-                try:
-                    return json.loads(raw)
-                except ValueError:
-                    raise PolicyError(f"policy server {self.url}{path} answered non-JSON: {raw[:80]!r}") from None
-            except urllib.error.HTTPError as e:
-                last = f"HTTP {e.code} {e.reason}"
-                if e.code not in (429, 500, 502, 503, 504):
-                    break
-                retry_after = e.headers.get("Retry-After") if e.headers else None
-                if retry_after and retry_after.strip().isdigit():
-                    wait = min(float(retry_after), MAX_WAIT_S)
-            except (urllib.error.URLError, socket.timeout, TimeoutError, ConnectionError) as e:
-                reason = getattr(e, "reason", e)
-                last = f"timed out after {self.timeout_s:g} s" if isinstance(reason, (socket.timeout, TimeoutError)) \
-                    else f"unreachable ({reason})"
-            if attempt < RETRIES:
-                time.sleep(wait)
-        raise PolicyError(f"policy server {self.url}{path}: {last} (after {RETRIES + 1} attempts); "
-                          "check that the server is up and speaks docs/policy-server.md")
+        try:
+            raw = net.post(self.url + path, json.dumps(body).encode(), {"Content-Type": "application/json"},
+                           self.timeout_s, RETRIES, BACKOFF_S, MAX_WAIT_S)
+        except net.NetError as e:
+            raise PolicyError(f"policy server {self.url}{path}: {e}; "
+                              "check that the server is up and speaks docs/policy-server.md") from None
+        try:
+            return json.loads(raw)
+        except ValueError:
+            raise PolicyError(f"policy server {self.url}{path} answered non-JSON: {raw[:80]!r}") from None
