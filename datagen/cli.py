@@ -438,7 +438,8 @@ def _run_augment(args) -> int:
         from datagen.language.llm import LlmConfig, LlmRephraser
 
         llm = LlmRephraser(LlmConfig.load(args.llm_config), args.cache or args.dir / ".cache" / "llm")
-    with runner.OutputLock(args.dir) if (args.dir / "shards").is_dir() else _no_dataset(args.dir):
+    augment.shard_dirs(args.dir)  # no dataset there: say so before taking a lock in it
+    with runner.OutputLock(args.dir):
         if args.lowlevel:
             c = augment.lowlevel_overlays(args.dir, args.lowlevel_share)
             print(f"{args.dir}: low-level: {c.get('samples', 0)} samples from {c.get('windows', 0)} windows "
@@ -451,12 +452,6 @@ def _run_augment(args) -> int:
                   f"({full:.0%} with all {args.variants}); rejected: {r['rejected'] or 'none'}"
                   + (f"; LLM requests {llm.requests}, lexicon fallbacks {c.get('lexicon_fallback', 0)}" if llm else ""))
     return 0
-
-
-def _no_dataset(root: Path):
-    from datagen.errors import StoreError
-
-    raise StoreError(f"{root} holds no dataset (no shards/ directory); make one with `datagen rollout`")
 
 
 def _dataset_arg(p) -> None:

@@ -158,6 +158,7 @@ def _run_dagger_shard(config: RolloutConfig, episodes: range, root: Path, name, 
                     ctx, occupancy = SceneContext.build(spec), None
                     sim = Sim(spec, config.width, config.height, config.hfov_deg)
                     scenes.append(spec.seed)
+                d = None
                 if gt is None:
                     dropped[why] += 1
                 else:
@@ -167,7 +168,6 @@ def _run_dagger_shard(config: RolloutConfig, episodes: range, root: Path, name, 
                     except policies.PolicyError as e:
                         dropped["policy_failed"] += 1
                         failures.append(f"{gt.episode_id}: {e}")
-                        d = None
                     if d is not None:
                         rows = rollout.episode_rows(rollout.Trajectory(d.plan, d.jpegs))
                         writer.add_episode(*rows)
@@ -175,7 +175,7 @@ def _run_dagger_shard(config: RolloutConfig, episodes: range, root: Path, name, 
                             occupancy = occupancy or _occupancy(spec)
                             mcap.add_episode(rows[0], rows[1], d.plan.labels, spec, occupancy)
                 if progress:
-                    progress(1, len(d.jpegs) if gt is not None and d is not None else 0)
+                    progress(1, len(d.jpegs) if d is not None else 0)
         finally:
             if sim is not None:
                 sim.close()
