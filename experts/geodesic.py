@@ -105,6 +105,11 @@ class RouteFollower:
         self.fields = [navmap.geodesic_field(navmap.point_goal(w.x, w.y), ("point", round(w.x, 4), round(w.y, 4)))
                        for w in waypoints]
 
+    def reference_length(self, start: Pose) -> float:
+        """Geodesic length of the reference path: start, then each waypoint in turn."""
+        points = [(start[0], start[1])] + [(w.x, w.y) for w in self.waypoints[:-1]]
+        return sum(self.navmap.distance(f, x, y) for f, (x, y) in zip(self.fields, points))
+
     def leg_after(self, pose: Pose, leg: int) -> int:
         """Advance past every waypoint (but the last) that the pose has reached."""
         while leg < len(self.waypoints) - 1 and self.follower.distance(self.fields[leg], pose) <= self.waypoints[leg].reach_m:

@@ -21,7 +21,7 @@ from datagen.language.referring import landmarks
 from datagen.world.actions import Pose
 from datagen.world.navmap import NavMap
 from datagen.world.sim import Embodiment
-from datagen.tasks.common import main_component, random_start, viewpoint
+from datagen.tasks.common import main_component, random_start, view_cells, viewpoint
 from experts.geodesic import RouteFollower, Waypoint
 
 NAME = "vln"
@@ -36,27 +36,30 @@ RXR_ATTEMPTS = 8
 
 def _views(ctx: SceneContext, navmap: NavMap, reachable) -> tuple[dict, dict]:
     """Every landmark's reference and viewpoint for this robot radius (once per episode)."""
-    if "landmarks" not in ctx.cache:  # references depend on the scene only
-        ctx.cache["landmarks"] = landmarks(ctx.spec)
-    refs = ctx.cache["landmarks"]
+    if "landmarks" not in ctx.cache:  # references and candidate cells depend on the scene only
+        refs = landmarks(ctx.spec)
+        ctx.cache["landmarks"] = refs, {oid: view_cells(navmap, ctx.spec.object(oid)) for oid in refs}
+    refs, cells = ctx.cache["landmarks"]
     views = {}
     for oid in refs:
-        v = viewpoint(navmap, ctx.spec.object(oid), reachable)
+        v = viewpoint(navmap, ctx.spec.object(oid), reachable, cells[oid])
         if v is not None:
             views[oid] = v
     return refs, views
 
 
-def _chain(ctx: SceneContext, navmap: NavMap, start: Pose, rng, style: str, refs: dict, views: dict):
+def _chain(ctx: SceneContext, coarse: NavMap, start: Pose, start_room, rng, style: str, views: dict):
+    """Landmarks for a route from `start`, picked on approximate distances (a coarse map:
+    the route is re-measured on the real one before it is kept)."""
     (n_lo, n_hi), (len_lo, len_hi) = STYLES[style]
     n = int(rng.integers(n_lo, n_hi + 1))
-    cur, cur_room, chosen, total = (start.x, start.y), navmap.room_at(start.x, start.y), [], 0.0
+    cur, cur_room, chosen, total = (start.x, start.y), start_room, [], 0.0
     ids_all = sorted(views)
     vx, vy = np.array([views[o][0] for o in ids_all]), np.array([views[o][1] for o in ids_all])
     from_start, progress = None, 0.0
     for _ in range(n):
-        field = navmap.geodesic_field(navmap.point_goal(*cur), ("point", round(cur[0], 4), round(cur[1], 4)))
-        dists = navmap.distances(field, vx, vy)
+        field = coarse.geodesic_field(coarse.point_goal(*cur), ("point", round(cur[0], 4), round(cur[1], 4)))
+        dists = coarse.distances(field, vx, vy)
         if from_start is None:
             from_start = dists  # routes lead away from the start, as R2R paths do, never back
         options, weights = [], []
@@ -77,7 +80,7 @@ def _chain(ctx: SceneContext, navmap: NavMap, start: Pose, rng, style: str, refs
         cur, cur_room = views[oid], ctx.spec.object(oid).room
     if not len_lo <= total <= len_hi:
         return None
-    return chosen, [views[o] for o in chosen], refs, total
+    return chosen
 
 
 def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodiment: Embodiment,
@@ -90,14 +93,16 @@ def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodi
     for attempt in range(ATTEMPTS):
         style = wanted if attempt < RXR_ATTEMPTS else "r2r"  # a small apartment may hold no RxR route
         start = random_start(navmap, reachable, rng)
-        chain = _chain(ctx, navmap, start, rng, style, refs, views)
-        if chain is not None:
+        chosen = _chain(ctx, navmap.coarse(), start, navmap.room_at(start.x, start.y), rng, style, views)
+        if chosen is None:
+            continue
+        follower = RouteFollower(navmap, [Waypoint(*views[o], 0.6, o) for o in chosen])
+        ref_len = follower.reference_length(start)
+        if STYLES[style][1][0] <= ref_len <= STYLES[style][1][1]:
             break
     else:
         raise EpisodeSamplingError(f"no route found in scene {ctx.spec.seed}")
-    chosen, views, refs, ref_len = chain
-    waypoints = [Waypoint(x, y, 0.6, oid) for oid, (x, y) in zip(chosen, views)]
-    follower = RouteFollower(navmap, waypoints)
+    views = [views[o] for o in chosen]
     actions, poses, legs, stopped = follower.plan(start, max_steps)
     gx, gy = views[-1]
     final = poses[-1]

@@ -227,6 +227,27 @@ class NavMap:
             return None
         return self.spec.rooms[int(self.rooms[i, j])].id
 
+    def coarse(self, factor: int = 2) -> "NavMap":
+        """This map at `factor` times the cell size, for cheap approximate geodesics (about
+        factor**2 times fewer cells to march), cached. A coarse cell is free when any of its
+        cells is, so no doorway closes; free space is never bridged across a wall, since
+        inflation keeps free cells on either side of one at least 2 x radius apart."""
+        key = ("coarse", factor)
+        if key not in self._fields:
+            rows, cols = (-(-n // factor) * factor for n in self.frame.shape)
+
+            def pool(a, fill, how):
+                p = np.full((rows, cols), fill, a.dtype)
+                p[:a.shape[0], :a.shape[1]] = a
+                return how(p.reshape(rows // factor, factor, cols // factor, factor), axis=(1, 3))
+
+            fr = self.frame
+            frame = GridFrame(fr.x0, fr.y0, fr.cell * factor, (rows // factor, cols // factor))
+            self._fields[key] = NavMap(self.spec, self.radius, frame, pool(self.occ, 1, np.min),
+                                       pool(self.clear_m, 0.0, np.max), pool(self.free, False, np.any),
+                                       self.rooms[::factor, ::factor].copy(), view_blockers=None, wall_blockers=None)
+        return self._fields[key]
+
     @property
     def labels(self) -> np.ndarray:
         """Connected-component labels of the free space (cached)."""
