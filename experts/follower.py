@@ -22,7 +22,7 @@ import numpy as np
 
 from datagen.world.actions import FORWARD_M, TURN_RAD, Action, Pose, forward_many
 from datagen.world.humans import HUMAN_RADIUS_M
-from datagen.world.navmap import NavMap
+from datagen.world.navmap import NavMap, cell_index
 from experts.geodesic import PRIMITIVES
 
 BAND_M = (1.0, 2.5)  # the following band: the target this far away and in view
@@ -52,8 +52,8 @@ def sees(navmap: NavMap, xs, ys, yaws, point, hfov_rad: float) -> np.ndarray:
     fr = navmap.frame
     n = max(int(float(d.max(initial=0.0)) / (fr.cell * 0.5)), 1) + 1
     t = np.linspace(0.0, 1.0, n)[None, :] * (np.maximum(d - 0.3, 0.0) / np.maximum(d, 1e-9))[:, None]
-    i = np.clip(np.floor((ys[:, None] + t * dy[:, None] - fr.y0) / fr.cell).astype(np.int64), 0, fr.shape[0] - 1)
-    j = np.clip(np.floor((xs[:, None] + t * dx[:, None] - fr.x0) / fr.cell).astype(np.int64), 0, fr.shape[1] - 1)
+    i = cell_index(ys[:, None] + t * dy[:, None], fr.y0, fr.cell, 0, fr.shape[0] - 1)
+    j = cell_index(xs[:, None] + t * dx[:, None], fr.x0, fr.cell, 0, fr.shape[1] - 1)
     clear = ~(navmap.view_blockers[i, j] > 0).any(axis=1)
     return (rel <= hfov_rad / 2) & clear
 

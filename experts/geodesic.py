@@ -16,11 +16,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from datagen.world.actions import Action, Pose, forward_many, step
+from datagen.world.actions import Action, Pose, forward_many, step, turn
 from datagen.world.navmap import NavMap
 
 # Primitive k: k > 0 turns left k times, k < 0 turns right; then one FORWARD.
 PRIMITIVES = (0, 1, -1, 2, -2, 3, -3, 4, -4, 5, -5, 6)
+_TURNS = np.abs(np.array(PRIMITIVES))
 
 
 @dataclass(frozen=True)
@@ -44,13 +45,12 @@ class GeodesicFollower:
     def endpoints(self, pose: Pose) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Where each primitive ends (xs, ys, collided), order: PRIMITIVES. The turned
         headings are made by the action model one turn at a time."""
-        turned = {0: pose}
-        for k in range(1, 7):
-            turned[k], _ = step(turned[k - 1], Action.TURN_LEFT, self.navmap)
-            if k < 6:
-                turned[-k], _ = step(turned[-(k - 1)], Action.TURN_RIGHT, self.navmap)
-        yaws = np.array([turned[k][2] for k in PRIMITIVES])
-        return forward_many(pose[0], pose[1], yaws, self.navmap)
+        left, right = [float(pose[2])], [float(pose[2])]
+        for k in range(6):
+            left.append(turn(left[-1], 1))
+            right.append(turn(right[-1], -1))
+        yaws = np.array([left[k] if k >= 0 else right[-k] for k in PRIMITIVES])
+        return forward_many(float(pose[0]), float(pose[1]), yaws, self.navmap)
 
     def scores(self, field: np.ndarray, pose: Pose, ends=None) -> np.ndarray:
         """Geodesic gain of every primitive from pose, less its penalties (order: PRIMITIVES)."""
@@ -59,11 +59,10 @@ class GeodesicFollower:
         d = self.navmap.distances(field, xs, ys)
         spare = self.navmap.clearance_points(xs, ys) - self.navmap.radius
         low = np.maximum(0.0, p.clearance_m - spare) / p.clearance_m
-        turns = np.abs(np.array(PRIMITIVES))
         here = self.distance(field, pose)
         if not np.isfinite(here):  # cut off from the goal (a moving goal can do that): gains are moot
             here = 0.0
-        out = here - d - p.turn_penalty_m * turns - p.collision_penalty_m * hit - p.clearance_penalty_m * low
+        out = here - d - p.turn_penalty_m * _TURNS - p.collision_penalty_m * hit - p.clearance_penalty_m * low
         return np.where(np.isfinite(d), out, -np.inf)
 
     def best_primitive(self, field: np.ndarray, pose: Pose) -> int:

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from datagen.world.navmap import NavMap
+from datagen.world.navmap import NavMap, cell_index
 
 RANGE_M = 5.0
 RAY_STEP_DEG = 2.0
@@ -23,8 +23,8 @@ def _samples(navmap: NavMap, blockers: np.ndarray, x: float, y: float, angles: n
     d = np.arange(0.0, range_m, fr.cell * 0.5)
     px = x + np.cos(angles)[:, None] * d
     py = y + np.sin(angles)[:, None] * d
-    i = np.clip(np.floor((py - fr.y0) / fr.cell).astype(np.int64), 0, fr.shape[0] - 1)
-    j = np.clip(np.floor((px - fr.x0) / fr.cell).astype(np.int64), 0, fr.shape[1] - 1)
+    i = cell_index(py, fr.y0, fr.cell, 0, fr.shape[0] - 1)
+    j = cell_index(px, fr.x0, fr.cell, 0, fr.shape[1] - 1)
     hit = blockers[i, j] > 0
     first = np.where(hit.any(axis=1), hit.argmax(axis=1), d.size)
     keep = np.arange(d.size)[None, :] <= first[:, None]  # the blocking cell itself is seen

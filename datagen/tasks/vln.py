@@ -1,7 +1,7 @@
 """VLN: follow a route through 2-5 landmarks across rooms, described in R2R or RxR style.
 
-Episode: a start pose, landmarks chained so that each leg is 1.5-9 m of geodesic distance
-(R2R routes 5-20 m, RxR 12-40 m), a viewpoint in front of each landmark, and the route
+Episode: a start pose, landmarks chained so that each leg is about 1.5-9 m of geodesic
+distance (R2R routes 5-20 m, RxR 10-40 m, exactly), a viewpoint in front of each landmark, and the route
 follower reaching them in turn. Success: STOP within 3 m of the goal (the last viewpoint)
 in at most 500 steps. SPL is measured against the reference path through the landmarks
 (the path the instruction describes); `geodesic_distance` is the straight start-to-goal
@@ -32,6 +32,7 @@ LEG_M = (1.5, 9.0)
 OUTWARD_M = 1.0  # each landmark at least this much farther (geodesically) from the start than the last
 ATTEMPTS = 30
 RXR_ATTEMPTS = 8
+ROUTE_RADIUS_M = 0.1  # routes are picked on this robot's map (or the episode's, if smaller)
 
 
 def _views(ctx: SceneContext, navmap: NavMap, reachable) -> tuple[dict, dict]:
@@ -48,23 +49,39 @@ def _views(ctx: SceneContext, navmap: NavMap, reachable) -> tuple[dict, dict]:
     return refs, views
 
 
-def _chain(ctx: SceneContext, coarse: NavMap, start: Pose, start_room, rng, style: str, views: dict):
-    """Landmarks for a route from `start`, picked on approximate distances (a coarse map:
-    the route is re-measured on the real one before it is kept)."""
+def _route_map(ctx: SceneContext, radius: float) -> tuple[NavMap, dict]:
+    """The map routes are picked on, and a geodesic field to each landmark's viewpoint on it:
+    the smallest robot's map at twice the cell size, so a scene's episodes share it and
+    picking a route marches nothing. Its distances are approximate (a larger robot may have
+    to go round); the chosen route is measured on the episode's own map before it is kept."""
+    r = min(ROUTE_RADIUS_M, radius)
+    key = ("route-map", round(r, 4))
+    if key not in ctx.cache:
+        navmap = ctx.navmap(r)
+        coarse = navmap.coarse()
+        refs, views = _views(ctx, navmap, main_component(navmap))
+        ctx.cache[key] = coarse, {oid: coarse.geodesic_field(coarse.point_goal(*v), ("view", oid))
+                                  for oid, v in views.items()}
+    return ctx.cache[key]
+
+
+def _chain(ctx: SceneContext, route_map: tuple[NavMap, dict], start: Pose, start_room, rng, style: str,
+           views: dict):
+    """Landmarks for a route from `start`, each leg 1.5-9 m and each landmark farther from
+    the start than the last, on the route map's approximate distances."""
     (n_lo, n_hi), (len_lo, len_hi) = STYLES[style]
     n = int(rng.integers(n_lo, n_hi + 1))
+    coarse, fields = route_map
+    ids_all = sorted(o for o in views if o in fields)
     cur, cur_room, chosen, total = (start.x, start.y), start_room, [], 0.0
-    ids_all = sorted(views)
-    vx, vy = np.array([views[o][0] for o in ids_all]), np.array([views[o][1] for o in ids_all])
     from_start, progress = None, 0.0
     for _ in range(n):
-        field = coarse.geodesic_field(coarse.point_goal(*cur), ("point", round(cur[0], 4), round(cur[1], 4)))
-        dists = coarse.distances(field, vx, vy)
+        dists = [coarse.distance(fields[o], *cur) for o in ids_all]
         if from_start is None:
             from_start = dists  # routes lead away from the start, as R2R paths do, never back
         options, weights = [], []
         for k, oid in enumerate(ids_all):
-            d = float(dists[k])
+            d = dists[k]
             if oid in chosen or from_start[k] < progress + OUTWARD_M:
                 continue
             if LEG_M[0] <= d <= LEG_M[1]:
@@ -74,7 +91,7 @@ def _chain(ctx: SceneContext, coarse: NavMap, start: Pose, start_room, rng, styl
             return None
         w = np.array(weights) / sum(weights)
         oid, d = options[int(rng.choice(len(options), p=w))]
-        progress = float(from_start[ids_all.index(oid)])
+        progress = from_start[ids_all.index(oid)]
         chosen.append(oid)
         total += d
         cur, cur_room = views[oid], ctx.spec.object(oid).room
@@ -89,11 +106,12 @@ def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodi
     navmap = ctx.navmap(embodiment.radius)
     reachable = main_component(navmap)
     refs, views = _views(ctx, navmap, reachable)
+    route_map = _route_map(ctx, embodiment.radius)
     wanted = "rxr" if rng.random() < RXR_SHARE else "r2r"
     for attempt in range(ATTEMPTS):
         style = wanted if attempt < RXR_ATTEMPTS else "r2r"  # a small apartment may hold no RxR route
         start = random_start(navmap, reachable, rng)
-        chosen = _chain(ctx, navmap.coarse(), start, navmap.room_at(start.x, start.y), rng, style, views)
+        chosen = _chain(ctx, route_map, start, navmap.room_at(start.x, start.y), rng, style, views)
         if chosen is None:
             continue
         follower = RouteFollower(navmap, [Waypoint(*views[o], 0.6, o) for o in chosen])

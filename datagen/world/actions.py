@@ -45,15 +45,23 @@ def wrap(yaw: float) -> float:
     return math.pi if out == -math.pi else out
 
 
+def turn(yaw: float, k: int) -> float:
+    """The heading after |k| turns, left for k > 0 and right for k < 0, made one at a time."""
+    delta = TURN_RAD if k > 0 else -TURN_RAD
+    for _ in range(abs(k)):
+        yaw = wrap(yaw + delta)
+    return yaw
+
+
 def step(pose: Pose, action: int, navmap: FreeSpace) -> tuple[Pose, bool]:
     """Apply one action. Returns (new pose, collided)."""
     x, y, yaw = float(pose[0]), float(pose[1]), float(pose[2])
     if action == Action.STOP:
         return Pose(x, y, yaw), False
     if action == Action.TURN_LEFT:
-        return Pose(x, y, wrap(yaw + TURN_RAD)), False
+        return Pose(x, y, turn(yaw, 1)), False
     if action == Action.TURN_RIGHT:
-        return Pose(x, y, wrap(yaw - TURN_RAD)), False
+        return Pose(x, y, turn(yaw, -1)), False
     if action != Action.FORWARD:
         raise ValueError(f"unknown action {action!r}; actions are 0-3 (stop, forward, left, right)")
     xs, ys, hit = forward_many(x, y, np.array([yaw]), navmap)
@@ -69,6 +77,11 @@ def forward_many(x, y, yaws: np.ndarray, navmap: FreeSpace):
     The one implementation of FORWARD: `step` calls it with a single heading, and experts
     call it to score many moves in one go, so both always agree to the last bit.
     """
+    clear = getattr(navmap, "clear_around", None)
+    if clear is not None and np.ndim(x) == 0 and np.ndim(y) == 0 and clear(float(x), float(y), FORWARD_M):
+        # in the open every sub-step is free: the same last sub-step, without checking each
+        c, s = np.cos(yaws), np.sin(yaws)
+        return x + c * _FRACTIONS[-1], y + s * _FRACTIONS[-1], np.zeros(np.shape(yaws), bool)
     x = np.broadcast_to(np.asarray(x, dtype=float), np.shape(yaws))
     y = np.broadcast_to(np.asarray(y, dtype=float), np.shape(yaws))
     c, s = np.cos(yaws)[:, None], np.sin(yaws)[:, None]

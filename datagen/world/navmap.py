@@ -50,6 +50,12 @@ class GridFrame:
         return 0 <= i < self.shape[0] and 0 <= j < self.shape[1]
 
 
+def cell_index(v: np.ndarray, origin: float, cell: float, lo: int, hi: int) -> np.ndarray:
+    """floor((v - origin) / cell) as int64, clamped to [lo, hi]. (np.clip's Python wrapper
+    costs more than the work itself on the dozen points an expert asks about per step.)"""
+    return np.minimum(np.maximum(np.floor((v - origin) / cell).astype(np.int64), lo), hi)
+
+
 def part_outline(part: Part) -> np.ndarray | tuple[float, float, float]:
     """A box's footprint corners (4x2), or (x, y, r) for round parts."""
     if part.shape == "box":
@@ -208,17 +214,36 @@ class NavMap:
         return self.frame.inside(i, j) and bool(self.free[i, j])
 
     def free_points(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
-        """Vectorized is_free: bool array shaped like xs."""
-        i = np.floor((ys - self.frame.y0) / self.frame.cell).astype(np.int64)
-        j = np.floor((xs - self.frame.x0) / self.frame.cell).astype(np.int64)
-        inside = (i >= 0) & (i < self.frame.shape[0]) & (j >= 0) & (j < self.frame.shape[1])
-        out = np.zeros(xs.shape, bool)
-        out[inside] = self.free[i[inside], j[inside]]
-        return out
+        """Vectorized is_free: bool array shaped like xs (off the grid is not free)."""
+        if "free_pad" not in self._fields:  # a blocked border: off-grid points land on it
+            self._fields["free_pad"] = np.pad(self.free, 1)
+        fr = self.frame
+        i = cell_index(ys, fr.y0, fr.cell, -1, fr.shape[0]) + 1
+        j = cell_index(xs, fr.x0, fr.cell, -1, fr.shape[1]) + 1
+        return self._fields["free_pad"][i, j]
+
+    def clear_around(self, x: float, y: float, reach_m: float) -> bool:
+        """True if every point within `reach_m` of (x, y) is free: one look-up in the distance
+        transform of the free space, so a move in the open skips its per-point checks.
+
+        A point within reach lies in a cell whose centre is within reach + cell x sqrt(2) of
+        the centre of (x, y)'s cell; every such cell is free when the nearest blocked cell
+        centre is farther than that (and the grid edge too)."""
+        if "free_dt" not in self._fields:
+            self._fields["free_dt"] = cv2.distanceTransform(self.free.astype(np.uint8), cv2.DIST_L2,
+                                                            cv2.DIST_MASK_PRECISE)
+        fr = self.frame
+        i, j = fr.to_cell(x, y)
+        span = reach_m / fr.cell + math.sqrt(2.0)
+        edge = int(span) + 2
+        if not (edge <= i < fr.shape[0] - edge and edge <= j < fr.shape[1] - edge):
+            return False
+        return float(self._fields["free_dt"][i, j]) > span
 
     def clearance_points(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
-        i = np.clip(np.floor((ys - self.frame.y0) / self.frame.cell).astype(np.int64), 0, self.frame.shape[0] - 1)
-        j = np.clip(np.floor((xs - self.frame.x0) / self.frame.cell).astype(np.int64), 0, self.frame.shape[1] - 1)
+        fr = self.frame
+        i = cell_index(ys, fr.y0, fr.cell, 0, fr.shape[0] - 1)
+        j = cell_index(xs, fr.x0, fr.cell, 0, fr.shape[1] - 1)
         return self.clear_m[i, j]
 
     def room_at(self, x: float, y: float) -> str | None:
@@ -316,24 +341,27 @@ class NavMap:
 
     def distances(self, field_m: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
         """Bilinear geodesic distance at many points; a point whose 2x2 neighbourhood holds
-        a blocked cell takes its own cell's value."""
+        a blocked cell (or leaves the grid) takes its own cell's value."""
         fr = self.frame
+        rows, cols = fr.shape
         xs, ys = np.asarray(xs, np.float64), np.asarray(ys, np.float64)
+        fx, fy = (xs - fr.x0) / fr.cell - 0.5, (ys - fr.y0) / fr.cell - 0.5
+        j0f, i0f = np.floor(fx), np.floor(fy)
+        i0 = np.minimum(np.maximum(i0f.astype(np.int64), 0), rows - 2)
+        j0 = np.minimum(np.maximum(j0f.astype(np.int64), 0), cols - 2)
+        flat, k = field_m.ravel(), i0 * cols + j0
+        b00, b01, b10, b11 = flat[k], flat[k + 1], flat[k + cols], flat[k + cols + 1]
+        tx, ty = fx - j0f, fy - i0f
+        with np.errstate(invalid="ignore"):  # inf * 0: that neighbourhood holds a blocked cell
+            value = (b00 * (1 - tx) + b01 * tx) * (1 - ty) + (b10 * (1 - tx) + b11 * tx) * ty
+        ok = np.isfinite(value) & (i0f == i0) & (j0f == j0)  # finite: all four cells are
+        if ok.all():
+            return value
         i = np.floor((ys - fr.y0) / fr.cell).astype(np.int64)
         j = np.floor((xs - fr.x0) / fr.cell).astype(np.int64)
-        inside = (i >= 0) & (i < fr.shape[0]) & (j >= 0) & (j < fr.shape[1])
+        inside = (i >= 0) & (i < rows) & (j >= 0) & (j < cols)
         here = np.full(xs.shape, np.inf)
         here[inside] = field_m[i[inside], j[inside]]
-        fx, fy = (xs - fr.x0) / fr.cell - 0.5, (ys - fr.y0) / fr.cell - 0.5
-        j0, i0 = np.floor(fx).astype(np.int64), np.floor(fy).astype(np.int64)
-        ok = inside & (i0 >= 0) & (i0 < fr.shape[0] - 1) & (j0 >= 0) & (j0 < fr.shape[1] - 1)
-        i0c, j0c = np.clip(i0, 0, fr.shape[0] - 2), np.clip(j0, 0, fr.shape[1] - 2)
-        b00, b01 = field_m[i0c, j0c], field_m[i0c, j0c + 1]
-        b10, b11 = field_m[i0c + 1, j0c], field_m[i0c + 1, j0c + 1]
-        ok &= np.isfinite(b00) & np.isfinite(b01) & np.isfinite(b10) & np.isfinite(b11)
-        tx, ty = fx - j0, fy - i0
-        with np.errstate(invalid="ignore"):
-            value = (b00 * (1 - tx) + b01 * tx) * (1 - ty) + (b10 * (1 - tx) + b11 * tx) * ty
         return np.where(ok, value, here)
 
     def distance(self, field_m: np.ndarray, x: float, y: float) -> float:
