@@ -33,6 +33,26 @@ class FollowerParams:
     clearance_penalty_m: float = 0.04  # ...a move is penalized, up to this much
 
 
+_HEADINGS: dict[float, np.ndarray] = {}
+
+
+def primitive_headings(yaw: float) -> np.ndarray:
+    """The heading each primitive moves along from `yaw` (order: PRIMITIVES), turned by the
+    action model one turn at a time. Cached: a route visits only a few dozen headings."""
+    out = _HEADINGS.get(yaw)
+    if out is None:
+        left, right = [yaw], [yaw]
+        for _ in range(6):
+            left.append(turn(left[-1], 1))
+            right.append(turn(right[-1], -1))
+        out = np.array([left[k] if k >= 0 else right[-k] for k in PRIMITIVES])
+        out.flags.writeable = False
+        if len(_HEADINGS) > 4096:
+            _HEADINGS.clear()
+        _HEADINGS[yaw] = out
+    return out
+
+
 class GeodesicFollower:
     """Follows one geodesic field (distance to a goal region, metres) to its goal."""
 
@@ -43,37 +63,33 @@ class GeodesicFollower:
         return self.navmap.distance(field, pose[0], pose[1])
 
     def endpoints(self, pose: Pose) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Where each primitive ends (xs, ys, collided), order: PRIMITIVES. The turned
-        headings are made by the action model one turn at a time."""
-        left, right = [float(pose[2])], [float(pose[2])]
-        for k in range(6):
-            left.append(turn(left[-1], 1))
-            right.append(turn(right[-1], -1))
-        yaws = np.array([left[k] if k >= 0 else right[-k] for k in PRIMITIVES])
-        return forward_many(float(pose[0]), float(pose[1]), yaws, self.navmap)
+        """Where each primitive ends (xs, ys, collided), order: PRIMITIVES."""
+        return forward_many(float(pose[0]), float(pose[1]), primitive_headings(float(pose[2])), self.navmap)
 
-    def scores(self, field: np.ndarray, pose: Pose, ends=None) -> np.ndarray:
-        """Geodesic gain of every primitive from pose, less its penalties (order: PRIMITIVES)."""
+    def scores(self, field: np.ndarray, pose: Pose, ends=None, here: float | None = None) -> np.ndarray:
+        """Geodesic gain of every primitive from pose, less its penalties (order: PRIMITIVES);
+        `here`: the pose's own distance on the field, if already known."""
         p = self.params
         xs, ys, hit = self.endpoints(pose) if ends is None else ends
         d = self.navmap.distances(field, xs, ys)
         spare = self.navmap.clearance_points(xs, ys) - self.navmap.radius
         low = np.maximum(0.0, p.clearance_m - spare) / p.clearance_m
-        here = self.distance(field, pose)
-        if not np.isfinite(here):  # cut off from the goal (a moving goal can do that): gains are moot
+        here = self.distance(field, pose) if here is None else here
+        if not math.isfinite(here):  # cut off from the goal (a moving goal can do that): gains are moot
             here = 0.0
         out = here - d - p.turn_penalty_m * _TURNS - p.collision_penalty_m * hit - p.clearance_penalty_m * low
         return np.where(np.isfinite(d), out, -np.inf)
 
-    def best_primitive(self, field: np.ndarray, pose: Pose) -> int:
-        return PRIMITIVES[int(np.argmax(self.scores(field, pose)))]  # first max: fewer turns, left first
+    def best_primitive(self, field: np.ndarray, pose: Pose, here: float | None = None) -> int:
+        return PRIMITIVES[int(np.argmax(self.scores(field, pose, here=here)))]  # first max: fewer turns, left first
 
     def act(self, field: np.ndarray, pose: Pose, stop_radius_m: float | None = None) -> Action:
         """The next action toward the field's goal: STOP inside the stop radius."""
         radius = self.params.stop_radius_m if stop_radius_m is None else stop_radius_m
-        if self.distance(field, pose) <= radius:
+        here = self.distance(field, pose)
+        if here <= radius:
             return Action.STOP
-        k = self.best_primitive(field, pose)
+        k = self.best_primitive(field, pose, here)
         if k == 0:
             return Action.FORWARD
         return Action.TURN_LEFT if k > 0 else Action.TURN_RIGHT

@@ -89,13 +89,15 @@ def draw_parts(grid: np.ndarray, frame: GridFrame, parts, slab=SLAB_M, value: in
 
 def _grow(corners: np.ndarray, pad: float) -> np.ndarray:
     """Offsets that push each corner of a rectangle outward by `pad` along both of its edges."""
-    n = len(corners)
-    out = np.zeros_like(corners)
+    pts = corners.tolist()
+    n = len(pts)
+    out = []
     for k in range(n):
-        prev_edge = corners[k] - corners[k - 1]
-        next_edge = corners[k] - corners[(k + 1) % n]
-        out[k] = pad * (prev_edge / np.linalg.norm(prev_edge) + next_edge / np.linalg.norm(next_edge))
-    return out
+        (x, y), (px, py), (nx, ny) = pts[k], pts[k - 1], pts[(k + 1) % n]
+        ax, ay, bx, by = x - px, y - py, x - nx, y - ny
+        la, lb = math.sqrt(ax * ax + ay * ay), math.sqrt(bx * bx + by * by)  # as np.linalg.norm sums them
+        out.append((pad * (ax / la + bx / lb), pad * (ay / la + by / lb)))
+    return np.array(out)
 
 
 def occupancy(spec: SceneSpec, cell: float = CELL_M, slab=SLAB_M) -> tuple[np.ndarray, GridFrame]:
@@ -305,7 +307,8 @@ class NavMap:
         out[~self.free] = np.inf
         # cells cut off from the goal are left as positive distances by fmm: make them inf
         labels = self.labels
-        keep = np.isin(labels, np.unique(labels[goal]))
+        goal_labels = np.unique(labels[goal])
+        keep = labels == goal_labels[0] if len(goal_labels) == 1 else np.isin(labels, goal_labels)
         out[~keep] = np.inf
         self._fields[key] = out
         return out

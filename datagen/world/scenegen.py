@@ -282,6 +282,7 @@ class _Placer:
     def __init__(self, spec: SceneSpec, rects, max_radius: float):
         self.spec, self.rects, self.radius = spec, rects, max_radius
         self.occ, self.frame = navmap.occupancy(spec)
+        self.free = navmap.inflate(navmap.clearance(self.occ, self.frame.cell), max_radius, self.frame.cell)
         self.room_grid = navmap.room_raster(spec, self.frame)
         self.door_cells = [self.frame.to_cell(*d.center) for d in spec.doors]
         self.boxes: list[tuple[int, tuple]] = []  # (room index, aabb) of solid furniture
@@ -305,20 +306,33 @@ class _Placer:
             return not any(_overlap(box, b, margin) for r, b in self.boxes if r == room_k)
         return True
 
-    def reachable_with(self, parts) -> bool:
-        occ = self.occ.copy()
-        navmap.draw_parts(occ, self.frame, parts)
-        free = navmap.inflate(navmap.clearance(occ, self.frame.cell), self.radius, self.frame.cell)
+    def _free_without(self, parts) -> np.ndarray:
+        """The robot's free cells once `parts` stand too. Only cells within the inflation
+        radius of a new part change, so the distance transform runs on that window alone:
+        free after = free before, and farther than the radius from every new cell."""
+        new = np.zeros_like(self.occ)
+        navmap.draw_parts(new, self.frame, parts)
+        ii, jj = np.nonzero(new)
+        if len(ii) == 0:
+            return self.free
+        pad = int(math.ceil((self.radius + 0.5 * self.frame.cell) / self.frame.cell)) + 2
+        i0, j0 = max(int(ii.min()) - pad, 0), max(int(jj.min()) - pad, 0)
+        i1, j1 = int(ii.max()) + pad + 1, int(jj.max()) + pad + 1
+        free = self.free.copy()
+        free[i0:i1, j0:j1] &= navmap.inflate(navmap.clearance(new[i0:i1, j0:j1], self.frame.cell), self.radius,
+                                             self.frame.cell)
+        return free
+
+    def reachable_with(self, free: np.ndarray) -> bool:
         labels = navmap.components(free)
         door_labels = {int(labels[i, j]) for i, j in self.door_cells}
         if len(door_labels) != 1 or 0 in door_labels:
             return False
         main = labels == door_labels.pop()
-        for k in range(len(self.rects)):
-            in_room = (self.room_grid == k) & free
-            if in_room.sum() and (main & in_room).sum() < 0.9 * in_room.sum():
-                return False
-        return True
+        rooms = self.room_grid.astype(np.int64) + 1  # 0: outside every room
+        in_room = np.bincount(rooms[free], minlength=len(self.rects) + 1)[1:]
+        in_main = np.bincount(rooms[main], minlength=len(self.rects) + 1)[1:]
+        return not np.any((in_room > 0) & (in_main < 0.9 * in_room))
 
     def add(self, room_k: int, piece: furniture.Piece, pos, yaw: float, margin: float = 0.08) -> SceneObject | None:
         pos = (q(pos[0]), q(pos[1]))
@@ -331,14 +345,17 @@ class _Placer:
         if piece.height > 1.4:
             self.tall.append((room_k, box))
         parts = tuple(_to_world(p, pos, yaw) for p in piece.parts)
-        if solid and not self.reachable_with(parts):
-            return None
+        if solid:
+            free = self._free_without(parts)
+            if not self.reachable_with(free):
+                return None
         k = self.counts.get(piece.category, 0)
         self.counts[piece.category] = k + 1
         obj = SceneObject(f"{piece.category}_{k}", piece.category, self.spec.rooms[room_k].id, piece.color,
                           piece.material, pos, q(yaw), piece.half_extents, piece.height, parts)
         if solid:
             navmap.draw_parts(self.occ, self.frame, parts)
+            self.free = free
             self.boxes.append((room_k, box))
         self.objects.append(obj)
         return obj
