@@ -3,8 +3,13 @@ the same run on the same machine (so the comparison holds however fast or noisy 
 and the projected core-hours of manifests/uninavid-3.6m.toml at the measured speed.
 
 Bare loop: 1 process rendering F frames, then 2 processes rendering F frames each at
-once (same scene, same poses, 224x224). Pipeline: `datagen rollout` of the same VLN shards
-with --workers 1, then --workers 2. Target: pipeline scaling >= 0.9 x bare scaling.
+once (same scene, same poses, 224x224), timed from a barrier after every process has
+started and rendered once. Pipeline: `datagen rollout` of the same VLN shards with
+--workers 1, then --workers 2, timed alike in its steady state: from the moment every
+worker has finished an episode to the last episode, so the seconds a fresh worker process
+spends starting (Python, MuJoCo, EGL: about 0.7 s, paid by 2 workers but not by 1 worker,
+which runs in this already warm process) do not count against scaling. Whole-run figures,
+start-up included, are printed beside them. Target: steady pipeline scaling >= 0.9 x bare.
 Usage: python bench/scale.py [--shards 8] [--episodes-per-shard 8] [--frames 1500] [--repeats 3]
 """
 
@@ -67,11 +72,16 @@ def bare_fps(processes: int, frames: int, size: int) -> float:
     return processes * frames / wall
 
 
-def pipeline_fps(workers: int, shards: int, per_shard: int, size: int) -> float:
+def pipeline_fps(workers: int, shards: int, per_shard: int, size: int) -> tuple[float, float]:
+    """(steady frames/s, whole-run frames/s) of `datagen rollout` with this many workers."""
     config = RolloutConfig(task="vln", episodes_per_shard=per_shard, width=size, height=size)
+    ticks = []  # (time, frames) as episodes finish
     with tempfile.TemporaryDirectory() as d:
-        report = runner.run(config, shards, Path(d), workers=workers, progress_bar=False)
-    return report.frames / report.seconds
+        report = runner.run(config, shards, Path(d), workers=workers, progress_bar=False,
+                            on_progress=lambda episodes, frames: ticks.append((time.perf_counter(), frames)))
+    t0 = ticks[workers - 1][0]  # by now every worker has finished an episode
+    steady = sum(f for _, f in ticks[workers:]) / (ticks[-1][0] - t0)
+    return steady, report.frames / report.seconds
 
 
 def main() -> None:
@@ -82,21 +92,26 @@ def main() -> None:
     ap.add_argument("--size", type=int, default=224)
     ap.add_argument("--repeats", type=int, default=3, help="interleaved repetitions; medians are compared")
     args = ap.parse_args()
-    runs = {"b1": [], "b2": [], "p1": [], "p2": []}
-    for _ in range(args.repeats):  # interleaved, so a slow spell of the machine hits all four alike
+    runs = {"b1": [], "b2": [], "p1": [], "p2": [], "w1": [], "w2": []}
+    for _ in range(args.repeats):  # interleaved, so a slow spell of the machine hits all of them alike
         runs["b1"].append(bare_fps(1, args.frames, args.size))
         runs["b2"].append(bare_fps(2, args.frames, args.size))
-        runs["p1"].append(pipeline_fps(1, args.shards, args.episodes_per_shard, args.size))
-        runs["p2"].append(pipeline_fps(2, args.shards, args.episodes_per_shard, args.size))
-    b1, b2, p1, p2 = (statistics.median(runs[k]) for k in ("b1", "b2", "p1", "p2"))
+        for n in (1, 2):
+            steady, whole = pipeline_fps(n, args.shards, args.episodes_per_shard, args.size)
+            runs[f"p{n}"].append(steady)
+            runs[f"w{n}"].append(whole)
+    b1, b2, p1, p2, w1, w2 = (statistics.median(runs[k]) for k in runs)
     bare, pipe = b2 / b1, p2 / p1
     print("runs (frames/s): " + "; ".join(f"{k} " + ", ".join(f"{v:.0f}" for v in vs) for k, vs in runs.items()))
     print(f"bare render loop: 1 process {b1:.0f} frames/s, 2 processes {b2:.0f} frames/s: scaling {bare:.2f}")
-    print(f"pipeline (datagen rollout): 1 worker {p1:.0f} frames/s, 2 workers {p2:.0f} frames/s: scaling {pipe:.2f}")
+    print(f"pipeline (datagen rollout), steady: 1 worker {p1:.0f} frames/s, 2 workers {p2:.0f} frames/s: "
+          f"scaling {pipe:.2f}")
+    print(f"pipeline, whole run with start-up: 1 worker {w1:.0f} frames/s, 2 workers {w2:.0f} frames/s: "
+          f"scaling {w2 / w1:.2f} ({w2 / w1 / bare:.2f} of bare)")
     print(f"pipeline scaling / bare scaling = {pipe / bare:.2f} (target >= 0.9)")
     r = recipe.load(MANIFEST)
     frames = sum(s.planned_frames for s in recipe.plan(r))
-    cores = os.cpu_count() or 1
+    cores = runner.usable_cores()
     per_core = p2 / min(2, cores)
     print(f"uninavid-3.6m: {frames:,d} frames at {per_core:.0f} frames per core-second = "
           f"{frames / per_core / 3600:,.1f} core-hours ({frames / p2 / 3600:,.1f} h on this {cores}-core machine)")

@@ -126,7 +126,7 @@ def _add_rollout(sub) -> None:
     p.add_argument("--episodes-per-shard", type=_pos_int, default=8, help="episodes in each shard (default 8)")
     p.add_argument("--split", default="train", help="train | val | test: disjoint scene ranges (default train)")
     p.add_argument("--out", type=Path, default=Path("data"), help="dataset root (default ./data)")
-    p.add_argument("--workers", type=_pos_int, default=None, help="worker processes (default: one per core)")
+    p.add_argument("--workers", type=_pos_int, default=None, help="worker processes (default: one per usable core)")
     p.add_argument("--seed", type=_nonneg_int, default=0, help="run seed (default 0)")
     p.add_argument("--width", type=_pos_int, default=224, help="frame width in pixels (default 224)")
     p.add_argument("--height", type=_pos_int, default=224, help="frame height in pixels (default 224)")
@@ -144,8 +144,6 @@ def _add_rollout(sub) -> None:
 
 
 def _run_rollout(args) -> int:
-    import os
-
     from datagen import runner
     from datagen.config import RolloutConfig
 
@@ -158,7 +156,7 @@ def _run_rollout(args) -> int:
                            episodes_per_scene=args.episodes_per_scene, width=args.width, height=args.height,
                            max_steps=args.max_steps, mcap=args.mcap, expert=args.expert,
                            lowlevel_share=args.lowlevel_share)
-    workers = args.workers or os.cpu_count() or 1
+    workers = args.workers or runner.usable_cores()
     report = runner.run(config, args.shards, args.out, workers=workers, resume=args.resume,
                         progress_bar=not args.quiet, command="datagen " + " ".join(sys.argv[1:]),
                         executor=args.executor, address=args.address)
@@ -167,8 +165,6 @@ def _run_rollout(args) -> int:
 
 
 def _run_recipe(args) -> int:
-    import os
-
     from datagen import dagger, recipe, runner
 
     r = recipe.load(args.recipe)
@@ -177,7 +173,7 @@ def _run_recipe(args) -> int:
     if args.dry_run:
         print(recipe.describe(r, slices, args.scale))
         return 0
-    workers = args.workers or os.cpu_count() or 1
+    workers = args.workers or runner.usable_cores()
     command = "datagen " + " ".join(sys.argv[1:])
     for s in slices:
         print(f"{s.task} {s.kind}: {s.episodes} episodes in {s.shards} shard(s)"

@@ -41,6 +41,15 @@ MAX_SHARDS = 1_000_000
 MAX_WORKERS = 1024
 
 
+def usable_cores() -> int:
+    """Cores this process may run on: its CPU affinity (what taskset, cgroups and cluster
+    schedulers grant), not the machine's count."""
+    try:
+        return max(len(os.sched_getaffinity(0)), 1)
+    except AttributeError:  # no affinity on this OS
+        return os.cpu_count() or 1
+
+
 # -- what an episode and a scene are -------------------------------------------------------
 def scene_seed(config: RolloutConfig, index: int) -> int:
     from datagen.world import scenegen
@@ -375,9 +384,11 @@ class RunReport:
 
 
 def run(config: RolloutConfig, shards: int, root: Path, workers: int = 1, resume: bool = False,
-        progress_bar: bool = True, command: str = "", executor: str = "local", address: str | None = None) -> RunReport:
+        progress_bar: bool = True, command: str = "", executor: str = "local", address: str | None = None,
+        on_progress=None) -> RunReport:
     """Make (or finish, with `resume`) `shards` shards of `config` under `root`, on the local
-    process pool or (executor "ray") as Ray tasks: the same shard function either way."""
+    process pool or (executor "ray") as Ray tasks: the same shard function either way.
+    `on_progress(episodes, frames)` is called as episodes finish (benchmarks time it)."""
     if executor not in ("local", "ray"):
         raise ConfigError(f"unknown executor {executor!r}; use local or ray")
     if not 1 <= shards <= MAX_SHARDS:
@@ -387,8 +398,9 @@ def run(config: RolloutConfig, shards: int, root: Path, workers: int = 1, resume
     root = Path(root)
     prepare_output(root)
     t0 = time.perf_counter()
+    alone = workers == 1 and usable_cores() == 1  # no spare core for a planner process
     with OutputLock(root):
-        if workers == 1:
+        if workers == 1 and not alone:
             _Planner.get()  # spawn the planner now: its start-up overlaps the checks below
         try:
             _clear_temp(root)
@@ -413,6 +425,8 @@ def run(config: RolloutConfig, shards: int, root: Path, workers: int = 1, resume
             bar.update(episodes)
             dt = max(time.perf_counter() - t0, 1e-9)
             bar.set_postfix_str(f"{frames_done[0] / dt:.0f} frames/s", refresh=False)
+            if on_progress is not None:
+                on_progress(episodes, frames)
 
         manifests = []
         try:
@@ -420,7 +434,7 @@ def run(config: RolloutConfig, shards: int, root: Path, workers: int = 1, resume
                 manifests = _run_ray(config, todo, root, address, tick)
             elif workers == 1 or len(todo) <= 1:
                 for k in todo:
-                    m = run_shard(config, k, root, tick)
+                    m = run_shard(config, k, root, tick, plan_inline=alone)
                     _record_shard(root, m)
                     manifests.append(m)
             else:
@@ -531,7 +545,7 @@ def _run_pool(config, todo, root: Path, workers: int, tick) -> list[dict]:
     q = ctx.Queue()
     manifests = []
     n = min(workers, len(todo))
-    inline = n >= (os.cpu_count() or 1)  # every core renders: no planner processes beside them
+    inline = n >= usable_cores()  # every core renders: no planner processes beside them
     with ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_init_worker,
                              initargs=(q, inline)) as pool:
         pending = {pool.submit(_worker_shard, config, k, str(root)) for k in todo}
@@ -577,7 +591,7 @@ def _run_ray(config, todo, root: Path, address: str | None, tick) -> list[dict]:
     started = not ray.is_initialized()
     if started:
         try:
-            ray.init(address=address, num_cpus=None if address else os.cpu_count(), include_dashboard=False,
+            ray.init(address=address, num_cpus=None if address else usable_cores(), include_dashboard=False,
                      log_to_driver=False, runtime_env={"env_vars": _WORKER_ENV}, logging_level="ERROR")
         except (ConnectionError, ValueError, RuntimeError) as e:
             raise ConfigError(f"cannot reach Ray at {address or 'a new local cluster'}: {e}") from None
