@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from datagen.rng import make_rng
-from datagen.world.actions import FORWARD_M, TURN_RAD, Action, Pose, step, wrap
+from datagen.world.actions import FORWARD_M, TURN_RAD, Action, Pose, forward_many, step, wrap
 from datagen.world.navmap import components
 
 
@@ -112,3 +112,45 @@ def test_scalar_and_vector_geodesic_lookups_agree(navmaps7):
     for k in range(500):
         a, b = nm.distance(field, xs[k], ys[k]), vec[k]
         assert a == b or (math.isinf(a) and math.isinf(b))
+
+
+@pytest.mark.parametrize("radius", [0.1, 0.2, 0.3])
+def test_forward_in_the_open_equals_checking_every_substep(navmaps7, radius):
+    """FORWARD skips its sub-step checks where the free space's distance transform says the
+    whole move is clear: the result must be the same, bit for bit."""
+    nm = navmaps7[radius]
+    rng = make_rng("open-forward", radius)
+    ii, jj = np.nonzero(nm.free)
+    shortcut = 0
+    for k in rng.integers(len(ii), size=400):
+        x = nm.frame.x0 + (jj[k] + rng.random()) * nm.frame.cell
+        y = nm.frame.y0 + (ii[k] + rng.random()) * nm.frame.cell
+        yaws = rng.uniform(-math.pi, math.pi, 12)
+        fast = forward_many(x, y, yaws, nm)  # one position: may take the shortcut
+        full = forward_many(np.full(12, x), np.full(12, y), yaws, nm)  # one each: checks every sub-step
+        for a, b in zip(fast, full):
+            assert np.array_equal(a, b)
+        shortcut += nm.clear_around(x, y, FORWARD_M)
+    assert 20 < shortcut < 400  # both paths really ran
+
+
+def test_coarse_map_distances_track_the_real_ones(navmaps7):
+    """Routes are picked on a 2x coarser map: it must keep every reachable place reachable
+    and its distances close to the real geodesics."""
+    nm = navmaps7[0.1]
+    coarse = nm.coarse()
+    assert coarse.frame.cell == 2 * nm.frame.cell
+    reach = components(nm.free)
+    main = reach == np.bincount(reach[reach > 0]).argmax()
+    ii, jj = np.nonzero(main)
+    rng = make_rng("coarse", 0)
+    for g in rng.integers(len(ii), size=4):
+        gx, gy = nm.frame.to_world(ii[g], jj[g])
+        fine = nm.geodesic_field(nm.point_goal(gx, gy), ("fine", gx, gy))
+        rough = coarse.geodesic_field(coarse.point_goal(gx, gy), ("coarse", gx, gy))
+        pick = rng.integers(len(ii), size=300)
+        xs = nm.frame.x0 + (jj[pick] + 0.5) * nm.frame.cell
+        ys = nm.frame.y0 + (ii[pick] + 0.5) * nm.frame.cell
+        a, b = nm.distances(fine, xs, ys), coarse.distances(rough, xs, ys)
+        assert np.isfinite(a).all() and np.isfinite(b).all()
+        assert np.max(np.abs(a - b)) <= 0.2  # measured: at most 0.14 m on these scenes

@@ -83,6 +83,20 @@ def test_same_command_same_bytes_and_layouts_agree(reference, tmp_path):
     assert read_all(reference, "frames").equals(read_all(one, "frames"))
 
 
+def test_a_lone_core_plans_inline_with_the_same_data(reference, tmp_path):
+    """On one usable core (taskset, a 1-CPU cluster slot) a planner process would only
+    compete with the renderer: the runner plans inline, and the data do not change."""
+    code = ("import os, sys; os.sched_setaffinity(0, {min(os.sched_getaffinity(0))}); "
+            "from datagen import cli, runner; assert runner.usable_cores() == 1; "
+            "runner._Planner.get = None; "  # calling it would fail: nothing may start a planner
+            "sys.exit(cli.main(sys.argv[1:]))")
+    out = tmp_path / "lone"
+    cmd = [sys.executable, "-c", code, "rollout", "--out", str(out), *SMALL, "--shards", "2",
+           "--episodes-per-shard", "2"]
+    assert subprocess.run(cmd, capture_output=True).returncode == 0
+    assert same_data(reference, out)
+
+
 def test_kill_then_resume_equals_uninterrupted(reference, tmp_path):
     out = tmp_path / "killed"
     cmd = [sys.executable, "-m", "datagen.cli", "rollout", "--out", str(out), *SMALL, "--shards", "2",

@@ -34,6 +34,16 @@ def test_expert_succeeds_and_stops_close(plans):
     assert np.mean([p.metrics["spl"] for _, p in plans]) >= 0.9
 
 
+def test_routes_are_as_long_as_their_style_says(plans):
+    """Landmarks are picked on approximate distances; the route kept must still measure
+    within its style's range on the episode's own map."""
+    from datagen.tasks.vln import STYLES
+
+    for _, plan in plans:
+        lo, hi = STYLES[plan.instruction.style][1]
+        assert lo <= plan.metrics["reference_path_length"] <= hi
+
+
 def test_poses_follow_the_action_model(plans):
     for ctx, plan in plans:
         nm = ctx.navmap(plan.embodiment.radius)
