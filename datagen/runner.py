@@ -96,8 +96,10 @@ def plan_one(config: RolloutConfig, ctx, index: int, keep_failures: bool = False
 
 
 # -- one shard ---------------------------------------------------------------------------------
-def run_shard(config: RolloutConfig, shard: int, root: Path, progress=None, plan_inline: bool = False) -> dict:
-    """Write shard `shard` of `config` under `root` and return its manifest."""
+def run_shard(config: RolloutConfig, shard: int, root: Path, progress=None, plan_inline: bool = False,
+              then: int | None = None) -> dict:
+    """Write shard `shard` of `config` under `root` and return its manifest. `then`: the shard
+    this process makes next, whose episodes the planner process starts on ahead of time."""
     from datagen import rollout
     from datagen.store.parquet_sink import ShardWriter
     from datagen.tasks import get_task
@@ -105,6 +107,7 @@ def run_shard(config: RolloutConfig, shard: int, root: Path, progress=None, plan
 
     name = shard_name(config, shard)
     episodes = shard_episodes(config, shard)
+    ahead = None if then is None else shard_episodes(config, then)
     dropped = {"expert_failed": 0, "unsampled": 0}
     header = {"config_hash": config.config_hash, "config": config.to_dict(), "task": config.task,
               "source": config.source, "split": config.split, "shard_index": shard,
@@ -112,12 +115,12 @@ def run_shard(config: RolloutConfig, shard: int, root: Path, progress=None, plan
     if config.policy:
         header["dagger"] = {"round": config.dagger_round, "beta": config.beta, "beta_p": config.beta_p,
                             "policy": config.policy, "policy_digest": config.policy_digest}
-        return _run_dagger_shard(config, episodes, root, name, header, progress, plan_inline)
+        return _run_dagger_shard(config, episodes, root, name, header, progress, plan_inline, ahead)
     scenes = []
     with ShardWriter(root, name, header) as writer:
         with ThreadPoolExecutor(1) as encoder, _mcap(config, writer) as mcap:  # both closed before finish
             sim = occupancy = None
-            for spec, plan, why in _planned(config, episodes, plan_inline):
+            for spec, plan, why in _planned(config, episodes, plan_inline, ahead):
                 if plan is None:
                     dropped[why] += 1
                     if progress:
@@ -146,7 +149,7 @@ def run_shard(config: RolloutConfig, shard: int, root: Path, progress=None, plan
 
 
 def _run_dagger_shard(config: RolloutConfig, episodes: range, root: Path, name, header: dict, progress,
-                      plan_inline: bool = False) -> dict:
+                      plan_inline: bool = False, ahead: range | None = None) -> dict:
     """A DAgger shard: the learner drives, so frames render as it goes (no planning ahead);
     an episode whose policy fails is dropped and counted, never half-written."""
     from datagen import dagger, policies, rollout
@@ -160,7 +163,7 @@ def _run_dagger_shard(config: RolloutConfig, episodes: range, root: Path, name, 
     with ShardWriter(root, name, header) as writer, _mcap(config, writer) as mcap:
         sim = ctx = occupancy = None
         try:
-            for spec, gt, why in _planned(config, episodes, plan_inline):
+            for spec, gt, why in _planned(config, episodes, plan_inline, ahead):
                 if gt is not None and (ctx is None or ctx.spec is not spec):
                     if sim is not None:
                         sim.close()
@@ -210,8 +213,10 @@ def _occupancy(spec):
     return occ, frame.x0, frame.y0, frame.cell
 
 
-def _planned(config: RolloutConfig, episodes: range, inline: bool = False):
-    """(scene spec, plan or None, reason) for each episode, planned in a helper process.
+def _planned(config: RolloutConfig, episodes: range, inline: bool = False, ahead: range | None = None):
+    """(scene spec, plan or None, reason) for each episode, planned in a helper process
+    (which goes on to the episodes `ahead` while these render, so the next shard's first
+    scene is ready when its rendering starts).
 
     Planning (numpy and Python) and rendering (MuJoCo and llvmpipe) then run side by side
     on their own cores; a thread would fight the renderer for the GIL. When every core
@@ -225,7 +230,7 @@ def _planned(config: RolloutConfig, episodes: range, inline: bool = False):
     planner = _Planner.get()
     spec = None
     try:
-        for new_spec, plan, why in planner.plan(config, episodes):
+        for new_spec, plan, why in planner.plan(config, episodes, ahead):
             spec = new_spec or spec  # the planner sends a scene once, with its first episode
             yield spec, plan, why
     except BaseException:
@@ -263,6 +268,7 @@ class _Planner:
         self.inbox, self.outbox = ctx.Queue(), ctx.Queue()
         self.proc = ctx.Process(target=_planner_main, args=(self.inbox, self.outbox), daemon=True, name="planner")
         self.proc.start()
+        self.queued: set[tuple[str, int]] = set()  # (config hash, episode) asked for, not yet read
 
     @classmethod
     def get(cls) -> "_Planner":
@@ -279,20 +285,31 @@ class _Planner:
             if p.proc.is_alive():
                 p.proc.terminate()
 
-    def plan(self, config: RolloutConfig, episodes: range):
+    def _ask(self, config: RolloutConfig, episodes: range) -> None:
         for index in episodes:
-            self.inbox.put((config, index, index == episodes.start))
-        for _ in episodes:
-            while True:
+            if (config.config_hash, index) not in self.queued:
+                self.queued.add((config.config_hash, index))
+                self.inbox.put((config, index, index == episodes.start))
+
+    def plan(self, config: RolloutConfig, episodes: range, ahead: range | None = None):
+        self._ask(config, episodes)
+        if ahead is not None:
+            self._ask(config, ahead)
+        for index in episodes:
+            while True:  # answers come in the order asked; skip any nobody reads any more
                 try:
                     item = self.outbox.get(timeout=1.0)
-                    break
                 except queue.Empty:
                     if not self.proc.is_alive():
                         raise RuntimeError(f"the planner process died (exit code {self.proc.exitcode})") from None
-            if isinstance(item, BaseException):
-                raise item
-            yield item
+                    continue
+                if isinstance(item, BaseException):
+                    raise item
+                key, result = item
+                self.queued.discard(key)
+                if key == (config.config_hash, index):
+                    break
+            yield result
 
 
 def close_planner() -> None:
@@ -306,7 +323,8 @@ def _planner_main(inbox, outbox) -> None:
         config, index, first = job
         try:
             ctx, changed = _scene_context(config, index, scene)
-            outbox.put((ctx.spec if changed or first else None, *plan_one(config, ctx, index)))
+            outbox.put(((config.config_hash, index), (ctx.spec if changed or first else None,
+                                                      *plan_one(config, ctx, index))))
         except Exception as e:  # handed to the renderer, raised there
             outbox.put(e)
 
@@ -433,8 +451,8 @@ def run(config: RolloutConfig, shards: int, root: Path, workers: int = 1, resume
             if executor == "ray":
                 manifests = _run_ray(config, todo, root, address, tick)
             elif workers == 1 or len(todo) <= 1:
-                for k in todo:
-                    m = run_shard(config, k, root, tick, plan_inline=alone)
+                for k, then in zip(todo, todo[1:] + [None]):
+                    m = run_shard(config, k, root, tick, plan_inline=alone, then=then)
                     _record_shard(root, m)
                     manifests.append(m)
             else:

@@ -20,25 +20,24 @@ def main_component(navmap: NavMap) -> np.ndarray:
     return labels == (int(np.argmax(counts)) if counts.size else -1)
 
 
-def view_cells(navmap: NavMap, obj) -> tuple[np.ndarray, np.ndarray]:
-    """The cells near an object's footprint, nearest first to a point 0.6 m before its front.
-    They depend on the scene alone, so a task computes them once for every robot radius."""
-    ii, jj = np.nonzero(navmap.object_goal(obj, VIEW_M))
+def view_cells(navmap: NavMap, obj) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The cells near an object's footprint (row-major) and their squared distance to a point
+    0.6 m before its front. They depend on the scene alone: a task computes them once."""
+    ii, jj = navmap.object_cells(obj, VIEW_M)
     fx = obj.pos[0] - math.sin(obj.yaw) * (obj.half_extents[1] + 0.6)
     fy = obj.pos[1] + math.cos(obj.yaw) * (obj.half_extents[1] + 0.6)
     cx, cy = navmap.frame.x0 + (jj + 0.5) * navmap.frame.cell, navmap.frame.y0 + (ii + 0.5) * navmap.frame.cell
-    order = np.argsort((cx - fx) ** 2 + (cy - fy) ** 2, kind="stable")  # ties: row-major order
-    return ii[order], jj[order]
+    return ii, jj, (cx - fx) ** 2 + (cy - fy) ** 2
 
 
 def viewpoint(navmap: NavMap, obj, reachable: np.ndarray, cells=None) -> tuple[float, float] | None:
     """The reachable cell near the object's footprint closest to a point 0.6 m before its front
-    (`cells`: its `view_cells`, if already known)."""
-    ii, jj = view_cells(navmap, obj) if cells is None else cells
+    (the first in row-major order on a tie); `cells`: its `view_cells`, if already known."""
+    ii, jj, d2 = view_cells(navmap, obj) if cells is None else cells
     ok = reachable[ii, jj]
     if not ok.any():
         return None
-    k = int(np.argmax(ok))
+    k = int(np.argmin(np.where(ok, d2, np.inf)))
     return float(navmap.frame.x0 + (jj[k] + 0.5) * navmap.frame.cell), float(navmap.frame.y0 + (ii[k] + 0.5) * navmap.frame.cell)
 
 

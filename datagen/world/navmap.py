@@ -323,15 +323,21 @@ class NavMap:
         return mask
 
     def object_goal(self, obj: SceneObject, radius_m: float) -> np.ndarray:
-        """Mask of cells within `radius_m` of an object's footprint (computed in a window)."""
+        """Mask of cells within `radius_m` of an object's footprint."""
         mask = np.zeros(self.frame.shape, bool)
+        mask[self.object_cells(obj, radius_m)] = True
+        return mask
+
+    def object_cells(self, obj: SceneObject, radius_m: float) -> tuple[np.ndarray, np.ndarray]:
+        """(rows, cols), in row-major order, of the cells within `radius_m` of an object's
+        footprint (computed in a window around it)."""
         reach = math.hypot(*obj.half_extents) + radius_m + self.frame.cell
         i0, j0 = self.frame.to_cell(obj.pos[0] - reach, obj.pos[1] - reach)
         i1, j1 = self.frame.to_cell(obj.pos[0] + reach, obj.pos[1] + reach)
         i0, j0 = max(i0, 0), max(j0, 0)
         i1, j1 = min(i1 + 1, self.frame.shape[0]), min(j1 + 1, self.frame.shape[1])
         if i0 >= i1 or j0 >= j1:
-            return mask
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
         cx, cy = self._centres()
         cx, cy = cx[:, j0:j1], cy[i0:i1, :]
         c, s = math.cos(obj.yaw), math.sin(obj.yaw)
@@ -339,8 +345,8 @@ class NavMap:
         lx, ly = c * dx + s * dy, -s * dx + c * dy
         ex = np.maximum(np.abs(lx) - obj.half_extents[0], 0.0)
         ey = np.maximum(np.abs(ly) - obj.half_extents[1], 0.0)
-        mask[i0:i1, j0:j1] = np.hypot(ex, ey) <= radius_m
-        return mask
+        ii, jj = np.nonzero(np.hypot(ex, ey) <= radius_m)
+        return ii + i0, jj + j0
 
     def distances(self, field_m: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
         """Bilinear geodesic distance at many points; a point whose 2x2 neighbourhood holds
