@@ -295,21 +295,24 @@ class NavMap:
         goal = goal_mask & self.free
         if not goal.any():
             raise ValueError(f"goal region {key!r} has no free cell for radius {self.radius}")
-        phi = np.where(goal, -1.0, 1.0)
-        phi = np.ma.MaskedArray(phi, mask=~self.free)
+        if "blocked" not in self._fields:
+            self._fields["blocked"] = ~self.free
+        blocked = self._fields["blocked"]
+        phi = np.ma.MaskedArray(np.where(goal, -1.0, 1.0), mask=blocked)
         if margin_m > 0.0:
             speed = np.clip((self.clear_m - self.radius) / margin_m, 0.25, 1.0)
             dist = skfmm.travel_time(phi, speed, dx=self.frame.cell)
         else:
             dist = skfmm.distance(phi, dx=self.frame.cell)
-        out = np.where(np.ma.getmaskarray(dist), np.inf, np.ma.filled(dist, np.inf))
-        out = np.where(goal, 0.0, np.maximum(out, 0.0))
-        out[~self.free] = np.inf
-        # cells cut off from the goal are left as positive distances by fmm: make them inf
+        out = np.ma.filled(dist, np.inf)
+        np.maximum(out, 0.0, out=out)  # inside the goal region fmm counts negative
+        out[goal] = 0.0
+        out[blocked] = np.inf
         labels = self.labels
-        goal_labels = np.unique(labels[goal])
-        keep = labels == goal_labels[0] if len(goal_labels) == 1 else np.isin(labels, goal_labels)
-        out[~keep] = np.inf
+        if labels.max() > 1:  # cells cut off from the goal are left as positive distances by fmm
+            goal_labels = np.unique(labels[goal])
+            keep = labels == goal_labels[0] if len(goal_labels) == 1 else np.isin(labels, goal_labels)
+            out[~keep] = np.inf
         self._fields[key] = out
         return out
 

@@ -12,6 +12,8 @@ import json
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 ROOM_TYPES = ("living room", "kitchen", "bedroom", "bathroom", "hallway", "office", "dining room")
 OBJECTNAV_CATEGORIES = ("chair", "couch", "tv", "toilet", "bed", "plant")
 LANDMARK_CATEGORIES = ("table", "cabinet", "sink", "fridge", "lamp", "shelf", "rug", "picture", "door")
@@ -87,6 +89,15 @@ class SceneObject:
         ex = max(abs(lx) - self.half_extents[0], 0.0)
         ey = max(abs(ly) - self.half_extents[1], 0.0)
         return math.hypot(ex, ey)
+
+    def distances_to(self, xs, ys):
+        """`distance_to` at many points at once (numpy arrays in, an array out)."""
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        dx, dy = np.asarray(xs) - self.pos[0], np.asarray(ys) - self.pos[1]
+        lx, ly = c * dx + s * dy, -s * dx + c * dy
+        ex = np.maximum(np.abs(lx) - self.half_extents[0], 0.0)
+        ey = np.maximum(np.abs(ly) - self.half_extents[1], 0.0)
+        return np.hypot(ex, ey)
 
 
 @dataclass(frozen=True)
