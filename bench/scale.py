@@ -131,8 +131,9 @@ def main() -> None:
     frames = sum(s.planned_frames for s in recipe.plan(r))
     cores = runner.usable_cores()
     per_core = p2 / min(2, cores)
-    print(f"uninavid-3.6m: {frames:,d} frames at {per_core:.0f} frames per core-second = "
-          f"{frames / per_core / 3600:,.1f} core-hours ({frames / p2 / 3600:,.1f} h on this {cores}-core machine)")
+    print(f"uninavid-3.6m: {frames:,d} frames at VLN's {per_core:.0f} frames per core-second = "
+          f"{frames / per_core / 3600:,.1f} core-hours ({frames / p2 / 3600:,.1f} h on this {cores}-core machine; "
+          "following plans slower, so the recipe's --dry-run estimates with its own, lower figure)")
 
 
 if __name__ == "__main__":

@@ -152,7 +152,7 @@ def plan_path(navmap, start, goal, seed: int, time_limit_s: float = 0.5) -> list
     path = ss.getSolutionPath()
     og.PathSimplifier(si).smoothBSpline(path, 3)
     pts = [(path.getState(k)[0], path.getState(k)[1]) for k in range(path.getStateCount())]
-    # smoothing must not cut corners through walls: fall back to the simplified polyline
+    # smoothing must not cut corners through walls: then no path (the walk draws another waypoint)
     if not all(_segment_free(navmap, a, b, free) for a, b in zip(pts, pts[1:])):
         return None
     return [(round(x, 4), round(y, 4)) for x, y in pts]
