@@ -150,12 +150,16 @@ def plan_path(navmap, start, goal, seed: int, time_limit_s: float = 0.5) -> list
         return None
     ss.simplifySolution()
     path = ss.getSolutionPath()
+    polyline = og.PathGeometric(path)
     og.PathSimplifier(si).smoothBSpline(path, 3)
-    pts = [(path.getState(k)[0], path.getState(k)[1]) for k in range(path.getStateCount())]
-    # smoothing must not cut corners through walls: then no path (the walk draws another waypoint)
-    if not all(_segment_free(navmap, a, b, free) for a, b in zip(pts, pts[1:])):
-        return None
-    return [(round(x, 4), round(y, 4)) for x, y in pts]
+    # smoothing can cut a corner through a wall: then the simplified polyline is walked.
+    # Either is checked as OMPL checks motions, every half cell (a 1 cm check threw away
+    # 70% of the paths for grazing a corner of a cell of the inflated map, which leaves the
+    # walker its radius from any solid all the same)
+    for p in (path, polyline):
+        if p.check():
+            return [(round(p.getState(k)[0], 4), round(p.getState(k)[1], 4)) for k in range(p.getStateCount())]
+    return None
 
 
 def resample(points, speed_m: float) -> np.ndarray:
