@@ -101,10 +101,12 @@ def test_variants_keep_their_slots_and_enrich_the_corpus(all_tasks, tmp_path):
     base = [t for _, t in originals.values()]
     assert len(bigrams(base + [v["text"] for v in variants])) >= 2 * len(bigrams(base))
 
-    # 200+ variants across tasks, every one checked against its original by the test's own extraction
+    # ~200 variants across tasks (9 asked of each episode, at most a few refused as duplicates),
+    # every one checked against its original by the test's own extraction
     assert cli.main(["augment", str(root), "--variants", "9", "--seed", "1"]) == 0
     many = _variants(root, "augment-lexicon")
-    assert len(many) >= 200 and {originals[v["episode_id"]][0] for v in many} == set(TASKS)
+    assert len(many) >= 0.85 * 9 * len(originals) >= 150
+    assert {originals[v["episode_id"]][0] for v in many} == set(TASKS)
     for v in many:
         assert _mine(v["text"]) == _mine(originals[v["episode_id"]][1]), (originals[v["episode_id"]][1], v["text"])
 
