@@ -58,6 +58,7 @@ class GeodesicFollower:
 
     def __init__(self, navmap: NavMap, params: FollowerParams = FollowerParams()):
         self.navmap, self.params = navmap, params
+        self._scored: tuple | None = None  # (pose, where its FORWARD ends) of the last scoring
 
     def distance(self, field: np.ndarray, pose: Pose) -> float:
         return self.navmap.distance(field, pose[0], pose[1])
@@ -70,8 +71,12 @@ class GeodesicFollower:
         """Geodesic gain of every primitive from pose, less its penalties (order: PRIMITIVES);
         `here`: the pose's own distance on the field, if already known."""
         p = self.params
-        xs, ys, hit = self.endpoints(pose) if ends is None else ends
-        d = self.navmap.distances(field, xs, ys)
+        if ends is None:
+            ends = self.endpoints(pose)
+            self._scored = (pose, float(ends[0][0]), float(ends[1][0]))
+        xs, ys, hit = ends
+        at = self.navmap.distance  # a dozen points: plain floats beat numpy's per-call cost (same values)
+        d = np.array([at(field, x, y) for x, y in zip(xs.tolist(), ys.tolist())])
         spare = self.navmap.clearance_points(xs, ys) - self.navmap.radius
         low = np.maximum(0.0, p.clearance_m - spare) / p.clearance_m
         here = self.distance(field, pose) if here is None else here
@@ -79,6 +84,13 @@ class GeodesicFollower:
             here = 0.0
         out = here - d - p.turn_penalty_m * _TURNS - p.collision_penalty_m * hit - p.clearance_penalty_m * low
         return np.where(np.isfinite(d), out, -np.inf)
+
+    def step(self, pose: Pose, action: int) -> Pose:
+        """`step(pose, action)`, reusing where FORWARD ends if `pose` was just scored: the
+        same bits, as forward_many treats each heading alone."""
+        if action == Action.FORWARD and self._scored is not None and self._scored[0] is pose:
+            return Pose(self._scored[1], self._scored[2], float(pose[2]))
+        return step(pose, action, self.navmap)[0]
 
     def best_primitive(self, field: np.ndarray, pose: Pose, here: float | None = None) -> int:
         return PRIMITIVES[int(np.argmax(self.scores(field, pose, here=here)))]  # first max: fewer turns, left first
@@ -154,7 +166,7 @@ class RouteFollower:
             seen[state] = seen.get(state, 0) + 1
             if seen[state] > 2:  # a loop: the greedy expert is stuck
                 break
-            pose, _ = step(pose, action, self.navmap)
+            pose = self.follower.step(pose, action)
         return actions, poses, legs, False
 
 
