@@ -81,8 +81,7 @@ def _passed_object(spec, poses, steps, target: Reference, references) -> Referen
     """A salient object beside the middle of the leg (not the leg's landmark)."""
     if len(steps) < 6:
         return None
-    middle = steps[len(steps) // 4: 3 * len(steps) // 4]
-    mx, my = np.array([poses[t][0] for t in middle]), np.array([poses[t][1] for t in middle])
+    middle = [poses[t] for t in steps[len(steps) // 4: 3 * len(steps) // 4]]
     best, best_d = None, math.inf
     for oid, ref in references.items():
         if oid in target.mentions or "relation" in ref.attributes:
@@ -90,7 +89,7 @@ def _passed_object(spec, poses, steps, target: Reference, references) -> Referen
         obj = spec.object(oid)
         if obj.category == "picture":
             continue
-        d = float(obj.distances_to(mx, my).min())
+        d = min(obj.distance_to(p[0], p[1]) for p in middle)
         if d < min(best_d, BESIDE_M):
             best, best_d = ref, d
     return best

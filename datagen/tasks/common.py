@@ -38,7 +38,8 @@ def viewpoint(navmap: NavMap, obj, reachable: np.ndarray, cells=None) -> tuple[f
     if not ok.any():
         return None
     k = int(np.argmin(np.where(ok, d2, np.inf)))
-    return float(navmap.frame.x0 + (jj[k] + 0.5) * navmap.frame.cell), float(navmap.frame.y0 + (ii[k] + 0.5) * navmap.frame.cell)
+    fr = navmap.frame
+    return float(fr.x0 + (jj[k] + 0.5) * fr.cell), float(fr.y0 + (ii[k] + 0.5) * fr.cell)
 
 
 def random_start(navmap: NavMap, reachable: np.ndarray, rng: np.random.Generator) -> Pose:

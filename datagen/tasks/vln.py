@@ -1,8 +1,8 @@
 """VLN: follow a route through 2-5 landmarks across rooms, described in R2R or RxR style.
 
 Episode: a start pose, landmarks chained so that each leg is about 1.5-9 m of geodesic
-distance (R2R routes 5-20 m, RxR 10-40 m, exactly), a viewpoint in front of each landmark, and the route
-follower reaching them in turn. Success: STOP within 3 m of the goal (the last viewpoint)
+distance (R2R routes 5-20 m, RxR 10-40 m, exactly), a viewpoint in front of each landmark,
+and the route follower reaching them in turn. Success: STOP within 3 m of the goal (the last viewpoint)
 in at most 500 steps. SPL is measured against the reference path through the landmarks
 (the path the instruction describes); `geodesic_distance` is the straight start-to-goal
 geodesic as in R2R.
@@ -59,7 +59,7 @@ def _route_map(ctx: SceneContext, radius: float) -> tuple[NavMap, dict]:
     if key not in ctx.cache:
         navmap = ctx.navmap(r)
         coarse = navmap.coarse()
-        refs, views = _views(ctx, navmap, main_component(navmap))
+        _, views = _views(ctx, navmap, main_component(navmap))
         ctx.cache[key] = coarse, {oid: coarse.geodesic_field(coarse.point_goal(*v), ("view", oid))
                                   for oid, v in views.items()}
     return ctx.cache[key]
@@ -120,9 +120,9 @@ def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodi
             break
     else:
         raise EpisodeSamplingError(f"no route found in scene {ctx.spec.seed}")
-    views = [views[o] for o in chosen]
+    spots = [views[o] for o in chosen]
     actions, poses, legs, stopped = follower.plan(start, max_steps)
-    gx, gy = views[-1]
+    gx, gy = spots[-1]
     final = poses[-1]
     goal_dist = math.hypot(final.x - gx, final.y - gy)
     success = stopped and goal_dist <= SUCCESS_M
@@ -136,7 +136,7 @@ def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodi
         scene_seed=ctx.spec.seed, embodiment=embodiment, actions=actions, poses=poses,
         instructions=[InstructionText(f"{eid}-gen", "generated", style, instr.text, instr.mentions)],
         goal={"type": "point", "x": round(gx, 4), "y": round(gy, 4), "success_radius_m": SUCCESS_M,
-              "landmarks": chosen, "waypoints": [[round(x, 4), round(y, 4)] for x, y in views]},
+              "landmarks": chosen, "waypoints": [[round(x, 4), round(y, 4)] for x, y in spots]},
         success=bool(success),
         metrics={"path_length": path, "geodesic_distance": geo, "reference_path_length": ref_len,
                  "distance_to_goal": goal_dist, "spl": (ref_len / max(path, ref_len)) if success else 0.0,

@@ -258,7 +258,7 @@ class NavMap:
         """This map at `factor` times the cell size, for cheap approximate geodesics (about
         factor**2 times fewer cells to march), cached. A coarse cell is free when any of its
         cells is, so no doorway closes; free space is never bridged across a wall, since
-        inflation keeps free cells on either side of one at least 2 x radius apart."""
+        inflation keeps free cells on either side of one the wall plus 2 x radius apart."""
         key = ("coarse", factor)
         if key not in self._fields:
             rows, cols = (-(-n // factor) * factor for n in self.frame.shape)
@@ -272,7 +272,7 @@ class NavMap:
             frame = GridFrame(fr.x0, fr.y0, fr.cell * factor, (rows // factor, cols // factor))
             self._fields[key] = NavMap(self.spec, self.radius, frame, pool(self.occ, 1, np.min),
                                        pool(self.clear_m, 0.0, np.max), pool(self.free, False, np.any),
-                                       self.rooms[::factor, ::factor].copy(), view_blockers=None, wall_blockers=None)
+                                       self.rooms[::factor, ::factor].copy())
         return self._fields[key]
 
     @property

@@ -12,8 +12,6 @@ import json
 import math
 from dataclasses import dataclass, field
 
-import numpy as np
-
 ROOM_TYPES = ("living room", "kitchen", "bedroom", "bathroom", "hallway", "office", "dining room")
 OBJECTNAV_CATEGORIES = ("chair", "couch", "tv", "toilet", "bed", "plant")
 LANDMARK_CATEGORIES = ("table", "cabinet", "sink", "fridge", "lamp", "shelf", "rug", "picture", "door")
@@ -90,15 +88,6 @@ class SceneObject:
         ey = max(abs(ly) - self.half_extents[1], 0.0)
         return math.hypot(ex, ey)
 
-    def distances_to(self, xs, ys):
-        """`distance_to` at many points at once (numpy arrays in, an array out)."""
-        c, s = math.cos(self.yaw), math.sin(self.yaw)
-        dx, dy = np.asarray(xs) - self.pos[0], np.asarray(ys) - self.pos[1]
-        lx, ly = c * dx + s * dy, -s * dx + c * dy
-        ex = np.maximum(np.abs(lx) - self.half_extents[0], 0.0)
-        ey = np.maximum(np.abs(ly) - self.half_extents[1], 0.0)
-        return np.hypot(ex, ey)
-
 
 @dataclass(frozen=True)
 class Door:
@@ -155,7 +144,7 @@ class SceneSpec:
 
 def q(v: float) -> float:
     """Quantize a coordinate to 0.1 mm so scenes are byte-identical across machines (plain
-    IEEE arithmetic: a scene's few thousand calls take a third of what round(v, 4) would)."""
+    IEEE arithmetic: a scene's thousands of calls take under half of what round(v, 4) would)."""
     v = float(v)
     if not -1e9 < v < 1e9:  # inf, nan, absurd sizes: left to the validators that reject them
         return round(v, 4) + 0.0
