@@ -45,9 +45,11 @@ def instruction(rng, avatar) -> str:
                       f"Follow the {short} wherever they go."])
 
 
-def _walk(navmap, reachable, rng, length_m, open_m: float) -> np.ndarray | None:
+def _walk(navmap, reachable, rng, length_m, open_m: float, others=(), paces: int = 1) -> np.ndarray | None:
     """A path of about length_m through random waypoints in the open (clearance >= open_m,
-    so a human never stops in a doorway), resampled to per-step poses."""
+    so a human never stops in a doorway), resampled to per-step poses at a random pace that
+    keeps it apart from the walks of `others` (up to `paces` paces are tried: two people
+    whose paths cross usually miss each other at another pace)."""
     ii, jj = np.nonzero(reachable & (navmap.clear_m >= open_m))
     if len(ii) == 0:
         return None
@@ -73,8 +75,11 @@ def _walk(navmap, reachable, rng, length_m, open_m: float) -> np.ndarray | None:
         total += seg
     if total < length_m[0]:
         return None
-    track = resample(pts, float(rng.uniform(*WALK_SPEED_M)))
-    return track if navmap.free_points(track[:, 0], track[:, 1]).all() else None
+    for _ in range(paces):
+        track = resample(pts, float(rng.uniform(*WALK_SPEED_M)))
+        if navmap.free_points(track[:, 0], track[:, 1]).all() and all(_apart(track, o) for o in others):
+            return track
+    return None
 
 
 def _apart(a: np.ndarray, b: np.ndarray) -> bool:
@@ -112,8 +117,8 @@ def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodi
             break
     for a in chosen[1:]:
         for _ in range(6):
-            track = _walk(walk_map, reachable, rng, (3.0, 12.0), open_m)
-            if track is not None and all(_apart(track, other) for other in tracks.values()):
+            track = _walk(walk_map, reachable, rng, (3.0, 12.0), open_m, list(tracks.values()), paces=3)
+            if track is not None:
                 tracks[a.key] = track
                 break
     if target.key not in tracks:
