@@ -20,7 +20,8 @@ import numpy as np  # noqa: E402
 from datagen.config import RolloutConfig  # noqa: E402
 from datagen.episode import SceneContext  # noqa: E402
 from datagen.policies import Policy  # noqa: E402
-from datagen.runner import plan_one, scene_seed  # noqa: E402
+from datagen.identity import scene_seed  # noqa: E402
+from datagen.planning import plan_one  # noqa: E402
 from datagen.world import scenegen  # noqa: E402
 from datagen.world.sim import Sim  # noqa: E402
 from experts import dagger as relabel  # noqa: E402

@@ -9,7 +9,8 @@ import numpy as np
 
 from datagen.config import RolloutConfig
 from datagen.episode import SceneContext
-from datagen.runner import plan_one, scene_seed
+from datagen.identity import scene_seed
+from datagen.planning import plan_one
 from datagen.world import scenegen
 
 

@@ -124,7 +124,7 @@ def memory(shards: int) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         sim = Sim(ctx.spec, 640, 480)
         with ShardWriter(Path(tmp), runner.shard_name(config, 0), {}) as w:
-            traj = rollout.render(sim, plan)
+            traj = rollout.render(sim, plan, 90)
             w.add_episode(*rollout.episode_rows(traj))
             w.finish({})
         sim.close()

@@ -3,36 +3,29 @@
 Variants: for every episode's instruction, K rephrasings from the lexicon (offline,
 deterministic by seed) or an LLM (falling back to the lexicon where every candidate
 fails), each checked by `language.slots.check`; accepted variants and the reasons for
-every rejection go into overlay `augment-<backend>`. Low-level: VLN shards rolled out
-without low-level samples get the windows the rollout would have cut, in overlay
+every rejection go into overlay `augment-<backend>`. Low-level: shards of a task that
+makes them (VLN), rolled out without low-level samples, get the windows the rollout would have cut, in overlay
 `lowlevel`. Shard files are never rewritten.
 """
 
 from __future__ import annotations
 
-import json
+import zlib
 from collections import Counter
 from pathlib import Path
 
 import pyarrow.parquet as pq
 
 from datagen.errors import ConfigError
-from datagen.language import lexicon, lowlevel, slots
+from datagen.language import lowlevel, slots
+from datagen.identity import lowlevel_rng
 from datagen.rng import make_rng
-from datagen.store import layout, overlay
+from datagen.store import overlay
+from datagen.store.manifest import finished_shards
+from datagen.tasks import get_task
 
 CANDIDATES = 4  # lexicon candidates tried per wanted variant (at least 12)
 LLM_EXTRA = 2  # LLM candidates asked beyond K, to survive a few rejections
-
-
-def shard_dirs(root: Path) -> list[Path]:
-    d = layout.shards_dir(root)
-    if not d.is_dir():
-        from datagen.errors import StoreError
-
-        raise StoreError(f"{root} holds no dataset (no shards/ directory); make one with `datagen rollout`")
-    return [p for p in sorted(d.iterdir()) if p.is_dir() and not p.name.startswith(layout.TMP_PREFIX)
-            and (p / layout.SHARD_MANIFEST).exists()]
 
 
 def variants(root: Path, k: int = 3, backend: str = "lexicon", seed: int = 0, llm=None, progress=None) -> dict:
@@ -43,9 +36,8 @@ def variants(root: Path, k: int = 3, backend: str = "lexicon", seed: int = 0, ll
         raise ConfigError(f"unknown --backend {backend!r}; use lexicon or llm")
     total = Counter()
     rejected = Counter()
-    for shard in shard_dirs(root):
-        m = json.loads((shard / layout.SHARD_MANIFEST).read_text())
-        task = m["task"]
+    for shard, m in finished_shards(root):
+        task = get_task(m.task)
         rows = [r for r in pq.read_table(shard / "instructions.parquet").to_pylist() if r["source"] == "generated"]
         firsts = {}
         for r in rows:  # the episode's own instruction: its first generated one
@@ -71,7 +63,7 @@ def variants(root: Path, k: int = 3, backend: str = "lexicon", seed: int = 0, ll
             for _ in range(max(12, CANDIDATES * k)):
                 if len(accepted) >= k:
                     break
-                _consider(r, task, lexicon.rephrase(rng, r["text"], task, r["style"]), "augmented:lexicon", accepted,
+                _consider(r, task, task.rephrase(rng, r["text"], r["style"]), "augmented:lexicon", accepted,
                           reasons, k)
             for j, (text, source) in enumerate(accepted):
                 out["episode_id"].append(eid)
@@ -92,10 +84,10 @@ def variants(root: Path, k: int = 3, backend: str = "lexicon", seed: int = 0, ll
     return {"counts": dict(total), "rejected": dict(rejected)}
 
 
-def _consider(row: dict, task: str, cand: str, source: str, accepted: list, reasons: Counter, k: int) -> None:
+def _consider(row: dict, task, cand: str, source: str, accepted: list, reasons: Counter, k: int) -> None:
     if len(accepted) >= k:
         return
-    why = slots.check(row["text"], cand, task, {t for t, _ in accepted})
+    why = slots.check(row["text"], cand, task.slot_families, {t for t, _ in accepted})
     if why is None:
         accepted.append((cand.strip(), source))
     else:
@@ -103,8 +95,6 @@ def _consider(row: dict, task: str, cand: str, source: str, accepted: list, reas
 
 
 def _seed(seed: int, instruction_id: str, j: int) -> int:
-    import zlib
-
     return (zlib.crc32(f"{seed}:{instruction_id}:{j}".encode()) & 0x7FFFFFFF)
 
 
@@ -113,9 +103,8 @@ def lowlevel_overlays(root: Path, share: float = lowlevel.PAPER_SHARE, progress=
     if not 0.0 < share <= 1.0:
         raise ConfigError(f"--lowlevel-share must be within 0-1 (and above 0), got {share}")
     counts = Counter()
-    for shard in shard_dirs(root):
-        m = json.loads((shard / layout.SHARD_MANIFEST).read_text())
-        if m["task"] != "vln" or m.get("dagger"):
+    for shard, m in finished_shards(root):
+        if not get_task(m.task).makes_lowlevel or m.dagger:
             continue
         kinds = set(pq.read_table(shard / "samples.parquet", columns=["kind"]).column("kind").to_pylist())
         if "lowlevel" in kinds:
@@ -129,9 +118,9 @@ def lowlevel_overlays(root: Path, share: float = lowlevel.PAPER_SHARE, progress=
         samples, instructions = {}, {}
         for ep in episodes:
             eid = ep["episode_id"]
-            rng = make_rng(m["config"]["seed"], "lowlevel", m["split"], ep["episode_index"])
+            rng = lowlevel_rng(m.seed, m.split, ep["episode_index"])
             windows = lowlevel.cut(eid, actions[eid], rng, share)
-            for table, part in (("samples", lowlevel.sample_rows(eid, "vln", actions[eid], windows)),
+            for table, part in (("samples", lowlevel.sample_rows(eid, m.task, actions[eid], windows)),
                                 ("instructions", lowlevel.instruction_rows(eid, windows))):
                 dest = samples if table == "samples" else instructions
                 for key, col in part.items():

@@ -1,8 +1,11 @@
-"""The resolved configuration of a run: a frozen dataclass whose canonical hash names its shards.
+"""The resolved configuration of one slice: a frozen dataclass whose canonical hash names its
+shards. Every default of the data is written here once (or in the world's embodiment), and
+every variant of a config is derived from one with `dataclasses.replace`, so nothing a
+layer relays can be lost on the way.
 
 Only what changes the data goes into the hash: task, split, seed, embodiment ranges,
-resolution, episode layout. How work is spread (`shards`, `workers`, `out`, `resume`) is
-not part of it, so `--workers 2` and `--workers 1` write the same shards.
+resolution, episode layout. How work is spread (shards, workers, executor, output) is not
+part of it, so `--workers 2` and `--workers 1` write the same shards.
 """
 
 from __future__ import annotations
@@ -14,11 +17,16 @@ import math
 from dataclasses import dataclass
 
 from datagen.errors import ConfigError
+from datagen.language.lowlevel import PAPER_SHARE
+from datagen.tasks import get_task
 from datagen.world import scenegen
-from datagen.world.sim import check_resolution
+from datagen.world.embodiment import CAMERA_HEIGHT_M, HFOV_DEG, IMAGE_SIZE, RADIUS_M, check_resolution
 
-
+MAX_STEPS = 500  # the paper's and VLN-CE's episode limit
 _DAGGER_FIELDS = ("policy", "policy_digest", "dagger_round", "beta_p", "policy_timeout_s")
+# what a user may set beside a recipe: the fields that shape the data (the rest a recipe decides)
+DATA_FLAGS = ("width", "height", "seed", "split", "hfov_deg", "camera_height_m", "radius_m", "episodes_per_scene",
+              "max_steps", "jpeg_quality", "mcap")
 
 
 @dataclass(frozen=True)
@@ -29,17 +37,17 @@ class RolloutConfig:
     source: str = "gt"
     episodes_per_shard: int = 8
     episodes_per_scene: int = 8
-    width: int = 224
-    height: int = 224
-    hfov_deg: float = 90.0
-    camera_height_m: tuple[float, float] = (0.88, 1.25)
-    radius_m: tuple[float, float] = (0.1, 0.3)
-    max_steps: int = 500
+    width: int = IMAGE_SIZE[0]
+    height: int = IMAGE_SIZE[1]
+    hfov_deg: float = HFOV_DEG
+    camera_height_m: tuple[float, float] = CAMERA_HEIGHT_M
+    radius_m: tuple[float, float] = RADIUS_M
+    max_steps: int = MAX_STEPS
     jpeg_quality: int = 90
     mcap: bool = False
     expert: str = "default"  # a task's alternative expert, e.g. objectnav "shortest"
-    lowlevel_share: float = 70 / 640  # VLN: low-level samples per nav sample (the paper's 70k per 640k)
-    # DAgger (`datagen dagger`): the learner that drives, its round and the beta schedule
+    lowlevel_share: float = PAPER_SHARE  # low-level samples per nav sample, where the task makes them
+    # DAgger: the learner that drives, its round and the beta schedule
     policy: str = ""  # a --policy value; "" = the expert drives (ground truth)
     policy_digest: str = ""  # the checkpoint's content hash, so a retrained learner is a new config
     dagger_round: int = 0
@@ -47,9 +55,7 @@ class RolloutConfig:
     policy_timeout_s: float = 10.0
 
     def __post_init__(self):
-        from datagen.tasks import get_task
-
-        get_task(self.task)
+        task = get_task(self.task)
         if self.split not in scenegen.SPLITS:
             raise ConfigError(f"unknown split {self.split!r}; use one of {', '.join(scenegen.SPLITS)}")
         if not isinstance(self.seed, int) or isinstance(self.seed, bool) or not 0 <= self.seed < 2**63:
@@ -65,13 +71,12 @@ class RolloutConfig:
             a, b = getattr(self, name)
             if not (math.isfinite(a) and math.isfinite(b) and lo <= a <= b <= hi):
                 raise ConfigError(f"{name} range ({a}, {b}) must satisfy {lo} <= low <= high <= {hi}")
-        experts = getattr(get_task(self.task), "EXPERTS", ())
-        if self.expert != "default" and self.expert not in experts:
+        if self.expert != "default" and self.expert not in task.experts:
             raise ConfigError(f"task {self.task} has no expert {self.expert!r}; "
-                              f"choose one of: default{''.join(', ' + e for e in experts)}")
+                              f"choose one of: default{''.join(', ' + e for e in task.experts)}")
         if self.policy:
-            if self.task not in ("vln", "objectnav"):
-                raise ConfigError(f"DAgger relabels VLN and ObjectNav; --task {self.task} has no relabeler yet")
+            if not task.has_relabeler:
+                raise ConfigError(f"task {self.task} has no DAgger relabeler yet, so a learner cannot drive it")
             if not isinstance(self.dagger_round, int) or self.dagger_round < 1:
                 raise ConfigError(f"DAgger rounds count from 1, got {self.dagger_round!r}")
             if not 0.0 <= self.beta_p <= 1.0:
@@ -82,6 +87,14 @@ class RolloutConfig:
             raise ConfigError(f"--lowlevel-share must be within 0-1, got {self.lowlevel_share!r}")
         if not 1 <= self.jpeg_quality <= 100:
             raise ConfigError(f"jpeg quality must be 1-100, got {self.jpeg_quality}")
+
+    def replace(self, **changes) -> "RolloutConfig":
+        """This config with some fields changed, checked again."""
+        return dataclasses.replace(self, **changes)
+
+    def dagger_round_config(self, k: int, policy: str, policy_digest: str) -> "RolloutConfig":
+        """Round k of DAgger over this slice: its own source, round and learner."""
+        return self.replace(source=f"dagger-r{k}", dagger_round=k, policy=policy, policy_digest=policy_digest)
 
     @property
     def beta(self) -> float:
@@ -99,3 +112,7 @@ class RolloutConfig:
                 d.pop(k)
         canon = json.dumps(d, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(canon.encode()).hexdigest()
+
+    def changed_fields(self, other: "RolloutConfig") -> list[str]:
+        """The fields in which `other` differs from this config."""
+        return [f.name for f in dataclasses.fields(self) if getattr(self, f.name) != getattr(other, f.name)]

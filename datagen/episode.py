@@ -8,12 +8,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from datagen.world.actions import Action, Pose
+from datagen.store.labels import pad
+from datagen.world.actions import Pose
+from datagen.world.embodiment import Embodiment
 from datagen.world.navmap import SceneGrid
-from datagen.world.sim import Embodiment
 from datagen.world.spec import SceneSpec
-
-LABEL_LEN = 4
 
 
 @dataclass(frozen=True)
@@ -52,8 +51,7 @@ class EpisodePlan:
     def label(self, t: int) -> list[int]:
         if self.labels is not None:
             return list(self.labels[t])
-        out = [int(a) for a in self.actions[t:t + LABEL_LEN]]
-        return out + [int(Action.STOP)] * (LABEL_LEN - len(out))
+        return pad(self.actions[t:])
 
 
 @dataclass

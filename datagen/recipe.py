@@ -1,10 +1,12 @@
-"""Recipes: a dataset to be made, as flat TOML in `manifests/`, resolved into frozen
-dataclasses and cut into shard plans.
+"""Recipes: a dataset to be made, as flat TOML in `manifests/`, resolved into one frozen
+config per slice and cut into shard plans.
 
-A recipe names sample targets per slice (VLN ground truth, DAgger and low-level; ObjectNav;
-EQA navigation and answers; following), the render and embodiment settings, the DAgger
-learner, and the measured figures that turn targets into episodes (mean frames per episode)
-and plans into estimates (frames per core-second, bytes per frame).
+A recipe has three kinds of keys: the data settings every slice shares (the `RolloutConfig`
+fields in `config.DATA_FLAGS`: resolution, seed, split, embodiment ranges, ...), the sample
+targets and measured episode lengths each task reads (`Task.recipe_keys`: `vln_gt_samples`,
+`follow_mean_frames`, ...), and the recipe's own (shard size, the DAgger learner and
+schedule, the measured speeds that turn plans into estimates). What `plan` returns is what
+runs: `describe` prints its config hashes and shard names.
 """
 
 from __future__ import annotations
@@ -12,45 +14,39 @@ from __future__ import annotations
 import dataclasses
 import math
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
-from datagen.config import RolloutConfig
+from datagen import policies
+from datagen.config import DATA_FLAGS, RolloutConfig
 from datagen.errors import ConfigError
+from datagen.identity import shard_name
+from datagen.tasks import get_task, names
 
-TASKS = ("vln", "objectnav", "eqa", "follow")
+_CONFIG_TYPES = {f.name: f.type for f in dataclasses.fields(RolloutConfig) if f.name in DATA_FLAGS}
 
 
 @dataclass(frozen=True)
 class Recipe:
     name: str
-    vln_gt_samples: int
-    vln_dagger_samples: int
-    vln_lowlevel_samples: int
-    objectnav_samples: int
-    eqa_nav_samples: int
-    eqa_answer_samples: int
-    follow_samples: int
-    vln_mean_frames: float
-    objectnav_mean_frames: float
-    eqa_mean_frames: float
-    follow_mean_frames: float
-    seed: int = 0
-    split: str = "train"
-    width: int = 224
-    height: int = 224
-    hfov_deg: float = 90.0
-    camera_height_m: tuple[float, float] = (0.88, 1.25)
-    radius_m: tuple[float, float] = (0.1, 0.3)
-    max_steps: int = 500
+    settings: dict = field(default_factory=dict)  # the data settings it sets (RolloutConfig fields)
+    targets: dict = field(default_factory=dict)  # the tasks' keys it sets
     episodes_per_shard: int = 64
-    episodes_per_scene: int = 8
     dagger_policy: str = "expert"
     dagger_rounds: int = 3
     dagger_beta_p: float = 0.75
     dagger_eval_episodes: int = 50
     frames_per_core_second: float = 150.0
     bytes_per_frame: float = 9800.0
+
+    def overridden(self, settings: dict) -> "Recipe":
+        """This recipe with some data settings replaced (flags given beside --recipe)."""
+        out = dataclasses.replace(self, settings={**self.settings, **settings})
+        base_config(out)  # checked where every config is
+        return out
+
+
+_OWN = {f.name: f.type for f in dataclasses.fields(Recipe) if f.name not in ("settings", "targets")}
 
 
 @dataclass(frozen=True)
@@ -70,6 +66,18 @@ class Slice:
     def episodes(self) -> int:
         return self.shards * self.config.episodes_per_shard * self.rounds
 
+    @property
+    def configs(self) -> list[RolloutConfig]:
+        """The configs that run: one, or one per DAgger round."""
+        if self.kind != "dagger":
+            return [self.config]
+        c = self.config
+        return [c.dagger_round_config(k, c.policy, c.policy_digest) for k in range(1, self.rounds + 1)]
+
+
+def task_keys() -> dict[str, type]:
+    return {k: t for name in names() for k, t in get_task(name).recipe_keys().items()}
+
 
 def load(path: Path) -> Recipe:
     try:
@@ -78,36 +86,48 @@ def load(path: Path) -> Recipe:
         raise ConfigError(f"--recipe {path}: {e.strerror}") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise ConfigError(f"--recipe {path}: not valid TOML ({e})") from None
-    fields = {f.name: f for f in dataclasses.fields(Recipe)}
-    unknown = sorted(set(data) - set(fields))
+    tasks = task_keys()
+    known = set(_OWN) | set(_CONFIG_TYPES) | set(tasks)
+    unknown = sorted(set(data) - known)
     if unknown:
-        raise ConfigError(f"--recipe {path}: unknown keys {unknown}; a recipe knows {sorted(fields)}")
-    missing = sorted(n for n, f in fields.items() if f.default is dataclasses.MISSING and n not in data)
-    if missing:
-        raise ConfigError(f"--recipe {path}: missing keys {missing}")
-    values = {}
-    for name, value in data.items():
-        values[name] = _typed(path, name, value, fields[name].type)
-    recipe = Recipe(**values)
-    for name in ("vln_gt_samples", "vln_dagger_samples", "vln_lowlevel_samples", "objectnav_samples",
-                 "eqa_nav_samples", "eqa_answer_samples", "follow_samples", "dagger_eval_episodes"):
-        if getattr(recipe, name) < 0:
-            raise ConfigError(f"--recipe {path}: {name} must be >= 0, got {getattr(recipe, name)}")
-    for name in ("vln_mean_frames", "objectnav_mean_frames", "eqa_mean_frames", "follow_mean_frames",
-                 "frames_per_core_second", "bytes_per_frame", "episodes_per_shard", "dagger_rounds"):
+        raise ConfigError(f"--recipe {path}: unknown keys {unknown}; a recipe knows {sorted(known)}")
+    if "name" not in data or not any(k.endswith("_samples") for k in data):
+        raise ConfigError(f"--recipe {path}: missing keys: a recipe has a name and at least one sample target "
+                          f"(one of {sorted(k for k in tasks if k.endswith('_samples'))})")
+    own = {k: _typed(path, k, v, _OWN[k]) for k, v in data.items() if k in _OWN}
+    settings = {k: _typed(path, k, v, _CONFIG_TYPES[k]) for k, v in data.items() if k in _CONFIG_TYPES}
+    targets = {k: _typed(path, k, v, tasks[k]) for k, v in data.items() if k in tasks}
+    recipe = Recipe(settings=settings, targets=targets, **own)
+    for name, v in targets.items():
+        if name.endswith("_samples") and v < 0:
+            raise ConfigError(f"--recipe {path}: {name} must be >= 0, got {v}")
+        if not name.endswith("_samples") and not v > 0:
+            raise ConfigError(f"--recipe {path}: {name} must be > 0, got {v}")
+    if recipe.dagger_eval_episodes < 0:
+        raise ConfigError(f"--recipe {path}: dagger_eval_episodes must be >= 0, got {recipe.dagger_eval_episodes}")
+    for name in ("frames_per_core_second", "bytes_per_frame", "episodes_per_shard", "dagger_rounds"):
         if not getattr(recipe, name) > 0:
             raise ConfigError(f"--recipe {path}: {name} must be > 0, got {getattr(recipe, name)}")
-    if recipe.vln_gt_samples and recipe.vln_lowlevel_samples > recipe.vln_gt_samples:
-        raise ConfigError(f"--recipe {path}: vln_lowlevel_samples cannot exceed vln_gt_samples")
-    base_config(recipe)  # the render/embodiment values are checked where every config is
+    try:
+        base_config(recipe)  # the data settings are checked where every config is
+        for name in names():
+            get_task(name).slices(_keys_of(recipe, name))
+    except ConfigError as e:
+        raise ConfigError(f"--recipe {path}: {e}") from None
     return recipe
 
 
-def _typed(path, name: str, value, kind: str):
+def _typed(path, name: str, value, kind):
     """TOML value -> the field's type, or a ConfigError naming the key."""
+    kind = kind if isinstance(kind, str) else kind.__name__
+
     def bad(want: str):
         return ConfigError(f"--recipe {path}: {name} must be {want}, got {value!r}")
 
+    if kind == "bool":
+        if not isinstance(value, bool):
+            raise bad("true or false")
+        return value
     if kind == "int":
         if isinstance(value, bool) or not isinstance(value, int):
             raise bad("a whole number")
@@ -128,10 +148,13 @@ def _typed(path, name: str, value, kind: str):
     raise bad(kind)
 
 
-def base_config(recipe: Recipe, task: str = "vln", **extra) -> RolloutConfig:
-    return RolloutConfig(task=task, split=recipe.split, seed=recipe.seed, width=recipe.width, height=recipe.height,
-                         hfov_deg=recipe.hfov_deg, camera_height_m=recipe.camera_height_m, radius_m=recipe.radius_m,
-                         max_steps=recipe.max_steps, episodes_per_scene=recipe.episodes_per_scene, **extra)
+def base_config(recipe: Recipe, task: str | None = None, **extra) -> RolloutConfig:
+    """The recipe's data settings as a config of `task` (RolloutConfig's default task if None)."""
+    return RolloutConfig(**({"task": task} if task is not None else {}), **recipe.settings, **extra)
+
+
+def _keys_of(recipe: Recipe, task: str) -> dict:
+    return {k: recipe.targets[k] for k in get_task(task).recipe_keys() if k in recipe.targets}
 
 
 def _cut(episodes: int, per_shard: int) -> tuple[int, int]:
@@ -140,48 +163,48 @@ def _cut(episodes: int, per_shard: int) -> tuple[int, int]:
     return shards, max(1, math.ceil(episodes / shards))
 
 
-def plan(recipe: Recipe, tasks=TASKS, scale: float = 1.0, policy: str | None = None) -> list[Slice]:
+def plan(recipe: Recipe, tasks=None, scale: float = 1.0, policy: str | None = None) -> list[Slice]:
+    """Every slice of the recipe (of `tasks`, default all registered), scaled."""
     if not 0 < scale <= 1000:
         raise ConfigError(f"--scale must be > 0 (and at most 1000), got {scale}")
-    unknown = set(tasks) - set(TASKS)
+    tasks = names() if tasks is None else tuple(tasks)
+    unknown = set(tasks) - set(names())
     if unknown:
-        raise ConfigError(f"unknown task(s) {sorted(unknown)}; use all or one of {', '.join(TASKS)}")
+        raise ConfigError(f"unknown task(s) {sorted(unknown)}; use all or one of {', '.join(names())}")
+    learner = policy or recipe.dagger_policy
     out = []
-
-    def add(task, kind, target, nav_target, frames_per_ep, extra_per_ep=0.0, rounds=1, **cfg):
-        if nav_target <= 0:
-            return
-        episodes = math.ceil(nav_target * scale / frames_per_ep / rounds)
-        shards, per = _cut(episodes, recipe.episodes_per_shard)
-        config = base_config(recipe, task, episodes_per_shard=per, **cfg)
-        total_eps = shards * per * rounds
-        frames = round(total_eps * frames_per_ep)
-        out.append(Slice(task, kind, config, shards, rounds, round(target * scale),
-                         round(frames + total_eps * extra_per_ep), frames))
-
-    if "vln" in tasks:
-        share = recipe.vln_lowlevel_samples / recipe.vln_gt_samples if recipe.vln_gt_samples else 0.0
-        add("vln", "gt", recipe.vln_gt_samples + recipe.vln_lowlevel_samples, recipe.vln_gt_samples,
-            recipe.vln_mean_frames, recipe.vln_mean_frames * share, lowlevel_share=share)
-        learner = policy or recipe.dagger_policy
-        add("vln", "dagger", recipe.vln_dagger_samples, recipe.vln_dagger_samples, recipe.vln_mean_frames,
-            rounds=recipe.dagger_rounds, lowlevel_share=0.0, policy=learner, dagger_round=1,
-            beta_p=recipe.dagger_beta_p, source="dagger-r1")
-    if "objectnav" in tasks:
-        add("objectnav", "gt", recipe.objectnav_samples, recipe.objectnav_samples, recipe.objectnav_mean_frames)
-    if "eqa" in tasks:
-        add("eqa", "gt", recipe.eqa_nav_samples + recipe.eqa_answer_samples, recipe.eqa_nav_samples,
-            recipe.eqa_mean_frames, 1.0)
-    if "follow" in tasks:
-        add("follow", "gt", recipe.follow_samples, recipe.follow_samples, recipe.follow_mean_frames)
+    for task in tasks:
+        for spec in get_task(task).slices(_keys_of(recipe, task)):
+            if spec.nav_samples <= 0:
+                continue
+            dagger = spec.kind == "dagger"
+            rounds = recipe.dagger_rounds if dagger else 1
+            episodes = math.ceil(spec.nav_samples * scale / spec.mean_frames / rounds)
+            shards, per = _cut(episodes, recipe.episodes_per_shard)
+            extra = dict(spec.overrides)
+            if dagger:
+                extra |= {"policy": learner, "policy_digest": policies.digest(learner), "dagger_round": 1,
+                          "beta_p": recipe.dagger_beta_p, "source": "dagger-r1"}
+            config = base_config(recipe, task, episodes_per_shard=per, **extra)
+            total_eps = shards * per * rounds
+            frames = round(total_eps * spec.mean_frames)
+            out.append(Slice(task, spec.kind, config, shards, rounds, round(spec.target_samples * scale),
+                             round(frames + total_eps * spec.extra_per_episode), frames))
     return out
 
 
 def describe(recipe: Recipe, slices: list[Slice], scale: float) -> str:
-    """The resolved recipe, the plan per slice, and estimates of frames, bytes and core-hours."""
+    """The resolved recipe, the plan per slice, what runs (config hashes and shard names),
+    and estimates of frames, bytes and core-hours."""
     lines = [f"recipe {recipe.name} (scale {scale:g}):"]
-    for f in dataclasses.fields(Recipe):
-        lines.append(f"  {f.name} = {getattr(recipe, f.name)!r}")
+    resolved = base_config(recipe)
+    for name in DATA_FLAGS:
+        lines.append(f"  {name} = {getattr(resolved, name)!r}" + ("" if name in recipe.settings else "  (default)"))
+    for name, value in sorted(recipe.targets.items()):
+        lines.append(f"  {name} = {value!r}")
+    for f in _OWN:
+        if f != "name":
+            lines.append(f"  {f} = {getattr(recipe, f)!r}")
     lines += ["", f"{'task':10s} {'slice':8s} {'target':>10s} {'planned':>10s} {'diff':>7s} {'episodes':>9s} "
                   f"{'shards':>7s} {'ep/shard':>8s} {'rounds':>6s} {'frames':>10s}"]
     for s in slices:
@@ -194,6 +217,11 @@ def describe(recipe: Recipe, slices: list[Slice], scale: float) -> str:
     frames = sum(s.planned_frames for s in slices)
     lines.append(f"{'total':10s} {'':8s} {target:>10,d} {planned:>10,d} "
                  f"{(planned - target) / max(target, 1):>+7.1%} {sum(s.episodes for s in slices):>9,d}")
+    lines += ["", "what runs (config hash: shards):"]
+    for s in slices:
+        for c in s.configs:
+            first, last = shard_name(c, 0), shard_name(c, s.shards - 1)
+            lines.append(f"  {s.task} {c.source}: {c.config_hash[:8]}: {first}" + (f" .. {last}" if s.shards > 1 else ""))
     gb = frames * recipe.bytes_per_frame / 1e9
     hours = frames / recipe.frames_per_core_second / 3600
     lines += ["", f"estimate: {frames:,d} frames rendered and stored, {gb:,.1f} GB, {hours:,.1f} core-hours "

@@ -11,11 +11,11 @@ import json
 from concurrent.futures import Executor
 from dataclasses import dataclass
 
-import cv2
 import numpy as np
 
 from datagen.episode import EpisodePlan
 from datagen.language import lowlevel
+from datagen.store.jpeg import encode_jpeg
 from datagen.store.layout import sample_id
 from datagen.world.sim import Sim
 
@@ -28,14 +28,7 @@ class Trajectory:
     jpegs: list[bytes]
 
 
-def encode_jpeg(rgb: np.ndarray, quality: int) -> bytes:
-    ok, buf = cv2.imencode(".jpg", cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, int(quality)])
-    if not ok:
-        raise RuntimeError("JPEG encoding failed")
-    return buf.tobytes()
-
-
-def render(sim: Sim, plan: EpisodePlan, jpeg_quality: int = 90, encoder: Executor | None = None) -> Trajectory:
+def render(sim: Sim, plan: EpisodePlan, jpeg_quality: int, encoder: Executor | None = None) -> Trajectory:
     """Render the frame of every step of a planned episode.
 
     With an `encoder` (a thread pool), JPEG encoding of frame t runs while frame t + 1

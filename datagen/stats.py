@@ -21,7 +21,8 @@ import pyarrow.parquet as pq
 from datagen.errors import StoreError
 from datagen.store import layout, overlay
 from datagen.store.reader import open_dataset
-from datagen.world.actions import TOKENS
+from datagen.store.labels import TOKENS
+from datagen.tasks import TASKS
 
 NAVID_BALANCE = {"forward": 3.5, "left": 2.0, "right": 2.0, "stop": 1.5}
 VIDEO_BINS = [1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024]
@@ -93,8 +94,8 @@ def compute(root: str | Path) -> dict:
         m = shard.manifest
         kinds = pc.value_counts(_table([shard], "samples", ["kind"]).column("kind")).to_pylist()
         for kv in kinds:
-            source = "lowlevel" if kv["values"] == "lowlevel" else m.get("source")
-            mix[(m.get("task"), source, m.get("split"))] += kv["counts"]
+            source = "lowlevel" if kv["values"] == "lowlevel" else m.source
+            mix[(m.task, source, m.split)] += kv["counts"]
     out["mix"] = [{"task": t, "source": so, "split": sp, "samples": n} for (t, so, sp), n in sorted(mix.items())]
     by = episodes.group_by(["task", "source", "split"]).aggregate([("episode_id", "count")])
     out["episodes_by"] = sorted(({"task": r["task"], "source": r["source"], "split": r["split"],
@@ -125,11 +126,8 @@ def compute(root: str | Path) -> dict:
         q = {"SR": float(np.mean(ep.column("success").to_numpy(zero_copy_only=False))) if ep.num_rows else 0.0,
              "SPL": float(np.mean(ep.column("spl").to_numpy())) if ep.num_rows else 0.0,
              "path_over_geodesic": float(np.mean(path[geo > 0] / geo[geo > 0])) if (geo > 0).any() else None}
-        if task == "follow":
-            metrics = [json.loads(m) for m in ep.column("metrics").to_pylist()]
-            q["FR"] = float(np.mean([m.get("following_rate", 0.0) for m in metrics])) if metrics else 0.0
-            q["robot_collisions"] = int(sum(m.get("robot_collisions", 0) for m in metrics))
-            q["human_collisions"] = int(sum(m.get("human_collisions", 0) for m in metrics))
+        if task in TASKS:  # a dataset may hold a task this process has not registered
+            q |= TASKS[task].stats_extras([json.loads(m) for m in ep.column("metrics").to_pylist()])
         per_task[task] = {
             "samples": int(sel.sum()), "episodes": int(esel_count),
             "video_hist": np.histogram(video[sel], VIDEO_BINS)[0].tolist(),

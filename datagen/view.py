@@ -11,7 +11,7 @@ import cv2
 import numpy as np
 
 from datagen.store.reader import open_dataset
-from datagen.world.actions import TOKENS
+from datagen.store.labels import TOKENS
 
 MIN_SIDE = 384
 

@@ -13,7 +13,6 @@ import math
 
 import numpy as np
 
-from datagen.episode import LABEL_LEN
 from datagen.world.actions import Action, Pose, step
 from datagen.world.navmap import NavMap
 from experts.geodesic import GeodesicFollower, RouteFollower, Waypoint, face
@@ -44,8 +43,9 @@ class _Lost:
             return True
         return False
 
-    def _pad(self, out: list[int]) -> list[int]:
-        return out + [int(Action.STOP)] * (LABEL_LEN - len(out))
+    @staticmethod
+    def _pad(out: list[int], n: int) -> list[int]:
+        return out + [int(Action.STOP)] * (n - len(out))
 
 
 class Relabeler(_Lost):
@@ -58,18 +58,18 @@ class Relabeler(_Lost):
         self.route = RouteFollower(navmap, [Waypoint(x, y, reach_m) for x, y in waypoints])
         self.leg = 0
 
-    def label(self, pose: Pose) -> list[int]:
-        """The expert's next LABEL_LEN actions from `pose` (STOP-padded), advancing the
-        landmark progress first. Call once per visited state, in order."""
+    def label(self, pose: Pose, n: int) -> list[int]:
+        """The expert's next n actions from `pose` (STOP-padded), advancing the landmark
+        progress first. Call once per visited state, in order."""
         self.leg = self.route.leg_after(pose, self.leg)
         out, p, leg = [], pose, self.leg
-        for _ in range(LABEL_LEN):
+        for _ in range(n):
             a, leg = self.route.act(p, leg)
             out.append(int(a))
             if a == Action.STOP:
                 break
             p, _ = step(p, a, self.navmap)
-        return self._pad(out)
+        return self._pad(out, n)
 
 
 class ObjectRelabeler(_Lost):
@@ -85,9 +85,9 @@ class ObjectRelabeler(_Lost):
         self.field = navmap.geodesic_field(self.region, ("objects", tuple(o.id for o in instances), approach_m))
         self.follower = GeodesicFollower(navmap)
 
-    def label(self, pose: Pose) -> list[int]:
+    def label(self, pose: Pose, n: int) -> list[int]:
         out, p = [], pose
-        while len(out) < LABEL_LEN:
+        while len(out) < n:
             i, j = self.navmap.frame.to_cell(p[0], p[1])
             if self.navmap.frame.inside(i, j) and self.region[i, j]:
                 near = min(self.instances, key=lambda o: (o.distance_to(p[0], p[1]), o.id))
@@ -98,4 +98,4 @@ class ObjectRelabeler(_Lost):
             a = int(self.follower.act(self.field, p, stop_radius_m=-1.0))
             out.append(a)
             p, _ = step(p, a, self.navmap)
-        return self._pad(out[:LABEL_LEN])
+        return self._pad(out[:n], n)

@@ -14,7 +14,9 @@ import pyarrow.parquet as pq
 import pytest
 
 from datagen import cli
+from datagen.config import RolloutConfig
 from datagen.episode import SceneContext
+from datagen.evaluate import evaluate
 from datagen.world import scenegen
 from datagen.world.actions import Action, step
 from experts.dagger import Relabeler
@@ -190,9 +192,7 @@ def test_bad_policy_values_are_one_line_errors(tmp_path, capsys):
 
 
 def test_eval_harness_scores_the_expert_as_the_expert(capsys):
-    from datagen.dagger import evaluate
-
-    result = evaluate("expert", "vln", "val", episodes=12, width=64, height=48)
+    result = evaluate("expert", RolloutConfig(split="val", width=64, height=48), episodes=12)
     assert result["episodes"] >= 10 and result["SR"] >= 0.98 and result["OS"] >= result["SR"]
 
 
@@ -222,11 +222,10 @@ def always_forward():
 
 def test_objectnav_dagger_and_eval(tmp_path):
     """ObjectNav has a relabeler too: the shortest way to the nearest instance, from the learner's state."""
-    from datagen.dagger import evaluate
     from experts.dagger import ObjectRelabeler
     from experts.explorer import APPROACH_M
 
-    result = evaluate("expert", "objectnav", "val", episodes=6, width=64, height=48)
+    result = evaluate("expert", RolloutConfig(task="objectnav", split="val", width=64, height=48), episodes=6)
     assert result["episodes"] >= 5 and result["SR"] >= 0.98
     out = tmp_path / "o"
     assert cli.main(["dagger", "--task", "objectnav", "--policy", "tests.test_dagger:always_forward", "--shards", "1",
@@ -241,4 +240,4 @@ def test_objectnav_dagger_and_eval(tmp_path):
     goal = json.loads(ep["goal"])
     fresh = ObjectRelabeler(navmap, [o for o in ctx.spec.objects if o.id in goal["instances"]], [], APPROACH_M)
     for f in frames:
-        assert labels[sample_id(ep["episode_id"], "nav", 0, f["step"])] == fresh.label((f["x"], f["y"], f["yaw"]))
+        assert labels[sample_id(ep["episode_id"], "nav", 0, f["step"])] == fresh.label((f["x"], f["y"], f["yaw"]), 4)

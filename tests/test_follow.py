@@ -9,7 +9,9 @@ import pytest
 
 from datagen.config import RolloutConfig
 from datagen.episode import SceneContext
-from datagen.runner import plan_one, scene_seed
+from datagen.identity import scene_seed
+from datagen.planning import plan_one
+from datagen.store import well_known as wk
 from datagen.tasks.follow import APART_M
 from datagen.world import scenegen
 from datagen.world.humans import AVATARS, HUMAN_RADIUS_M, avatar_parts
@@ -104,7 +106,7 @@ def test_follow_rollout_validates_and_logs_the_humans(tmp_path):
     goal = json.loads(ep["goal"])
     assert set(goal["tracks"]) == set(goal["humans"]) and all(len(t) == ep["num_frames"] for t in goal["tracks"].values())
     with open(shard / "episodes.mcap", "rb") as f:
-        first = next(json.loads(m.data) for _, _, m in make_reader(f).iter_messages(topics=["/humans"]))
+        first = next(json.loads(m.data) for _, _, m in make_reader(f).iter_messages(topics=[wk.TOPIC_MOVING]))
     assert {e["id"] for e in first["entities"]} == {f"human/{k}" for k in goal["humans"]}
     x, y, _ = goal["tracks"][goal["target"]][0]
     target = next(e for e in first["entities"] if e["id"] == f"human/{goal['target']}")

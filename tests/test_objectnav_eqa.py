@@ -8,7 +8,8 @@ import pytest
 
 from datagen.config import RolloutConfig
 from datagen.episode import SceneContext
-from datagen.runner import plan_one, scene_seed
+from datagen.identity import scene_seed
+from datagen.planning import plan_one
 from datagen.world import scenegen
 from datagen.world.palette import COLORS
 from datagen.world.sim import Sim

@@ -9,7 +9,7 @@ import pytest
 from datagen import cli
 from datagen.errors import StoreError
 from datagen.store import open_dataset
-from datagen.store.reader import decode_jpeg
+from datagen.store.jpeg import decode_jpeg
 from tests.helpers import read_all
 
 

@@ -12,9 +12,10 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from datagen import cli, runner
+from datagen import cli
 from datagen.config import RolloutConfig
 from datagen.store import layout
+from datagen.store.lock import OutputLock
 from tests.helpers import read_all, same_data
 
 from tests.conftest import SMALL, rollout
@@ -87,8 +88,9 @@ def test_a_lone_core_plans_inline_with_the_same_data(reference, tmp_path):
     """On one usable core (taskset, a 1-CPU cluster slot) a planner process would only
     compete with the renderer: the runner plans inline, and the data do not change."""
     code = ("import os, sys; os.sched_setaffinity(0, {min(os.sched_getaffinity(0))}); "
-            "from datagen import cli, runner; assert runner.usable_cores() == 1; "
-            "runner._Planner.get = None; "  # calling it would fail: nothing may start a planner
+            "from datagen import cli, planning; from datagen.executors import usable_cores; "
+            "assert usable_cores() == 1; "
+            "planning.Planner.get = None; "  # calling it would fail: nothing may start a planner
             "sys.exit(cli.main(sys.argv[1:]))")
     out = tmp_path / "lone"
     cmd = [sys.executable, "-c", code, "rollout", "--out", str(out), *SMALL, "--shards", "2",
@@ -124,7 +126,7 @@ def test_kill_then_resume_equals_uninterrupted(reference, tmp_path):
 def test_second_run_on_same_output_is_refused(tmp_path, capsys):
     out = tmp_path / "locked"
     out.mkdir()
-    with runner.OutputLock(out):
+    with OutputLock(out):
         assert rollout(out, "--shards", "1", "--episodes-per-shard", "1") == 2
     err = capsys.readouterr().err
     assert "another datagen run" in err and len(err.strip().splitlines()) == 1

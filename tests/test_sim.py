@@ -10,7 +10,8 @@ from datagen.rng import make_rng
 from datagen.world import annotation
 from datagen.world.actions import Pose
 from datagen.world.navmap import NavMap
-from datagen.world.sim import Embodiment, Sim
+from datagen.world.embodiment import Embodiment
+from datagen.world.sim import Sim
 
 DATA = Path(__file__).parent / "data"
 

@@ -6,20 +6,24 @@ of a user's own scene (no seed) are logged without walls, objects and map.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pyarrow.parquet as pq
 
 from datagen.errors import StoreError
+from datagen.shard import occupancy_of
 from datagen.store import layout
 from datagen.store.mcap_sink import McapSink
 from datagen.store.reader import open_dataset
+from datagen.tasks import TASKS
+from datagen.world import markup, scenegen
+from datagen.world.embodiment import RADIUS_M
+
+SCENE_MIN_RADIUS_M = 0.3  # as the rollout generated them (identity.scene_radius)
 
 
 def export_mcap(root: Path, out: Path, episodes: list[str] | None = None) -> list[Path]:
-    from datagen.runner import _occupancy
-    from datagen.world import scenegen
-
     ds = open_dataset(root)
     wanted = set(episodes or [])
     out.mkdir(parents=True, exist_ok=True)
@@ -30,7 +34,7 @@ def export_mcap(root: Path, out: Path, episodes: list[str] | None = None) -> lis
             eps = [e for e in eps if e["episode_id"] in wanted]
         if not eps:
             continue
-        radius = shard.manifest.get("config", {}).get("radius_m", [0.1, 0.3])[1]
+        radius = shard.manifest.config.get("radius_m", RADIUS_M)[1]
         frames_file = pq.ParquetFile(shard.path / layout.table_file("frames"))
         all_ids = pq.read_table(shard.path / layout.table_file("episodes"), columns=["episode_id"]).column(0).to_pylist()
         samples = pq.read_table(shard.path / layout.table_file("samples"), columns=["episode_id", "kind", "step", "actions"])
@@ -49,11 +53,13 @@ def export_mcap(root: Path, out: Path, episodes: list[str] | None = None) -> lis
                 if seed is None:
                     raise StoreError(f"{ep['episode_id']} ran in a user scene; MCAP export needs generated scenes")
                 if seed not in spec_cache:
-                    spec = scenegen.generate(seed, max_radius=max(0.3, radius))
-                    spec_cache = {seed: (spec, _occupancy(spec))}
-                spec, occ = spec_cache[seed]
+                    spec = scenegen.generate(seed, max_radius=max(SCENE_MIN_RADIUS_M, radius))
+                    spec_cache = {seed: (markup.scene_entities(spec), occupancy_of(spec))}
+                entities, occ = spec_cache[seed]
                 lab = labels.get(ep["episode_id"], {})
-                sink.add_episode(ep, frames, [lab.get(t) for t in frames["step"]], spec, occ)
+                task = TASKS.get(ep["task"])  # a task this process has not registered adds nothing
+                moving = task.moving_entities(json.loads(ep["goal"] or "{}")) if task else None
+                sink.add_episode(ep, frames, [lab.get(t) for t in frames["step"]], entities, occ, moving)
         tmp.replace(path)
         written.append(path)
     if wanted and not written:

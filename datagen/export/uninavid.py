@@ -17,12 +17,15 @@ import zlib
 from collections import Counter
 from pathlib import Path
 
+import av
 import numpy as np
+import pyarrow.parquet as pq
 
 from datagen.errors import ConfigError, StoreError
+from datagen.store import layout, overlay
 from datagen.store.reader import open_dataset
 from datagen.store.sha import write_json_atomic
-from datagen.world.actions import TOKENS
+from datagen.store.labels import TOKENS
 
 PROMPT = ("Imagine you are a robot programmed for navigation tasks. You have been given a video of historical "
           "observations and an image of the current observation <image>. Your assigned task is: '{instruction}'. "
@@ -43,8 +46,6 @@ def record(task: str, episode_id: str, kind: str, start: int, step: int, instruc
 
 
 def _write_mp4(path: Path, frames: np.ndarray) -> None:
-    import av
-
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.mp4")
     with av.open(str(tmp), "w") as container:
         stream = container.add_stream("libx264", rate=1)
@@ -68,10 +69,6 @@ def export(root: Path, out: Path, instructions: str = "original", balance: bool 
     parts = out / "parts"
     totals = Counter()
     if dry_run:  # from the samples' windows alone: nothing decoded
-        import pyarrow.parquet as pq
-
-        from datagen.store import layout, overlay
-
         for shard in ds.shards():
             eps = pq.read_table(shard.path / layout.table_file("episodes"), columns=["width", "height"]).to_pylist()
             per = (eps[0]["width"] * eps[0]["height"] * 3 / 40) if eps else 0.0  # H.264 at crf 18: ~40x under raw
@@ -94,7 +91,7 @@ def export(root: Path, out: Path, instructions: str = "original", balance: bool 
             continue
         videos = out / "videos" / shard.name
         videos.mkdir(parents=True, exist_ok=True)
-        task = shard.manifest["task"]
+        task = shard.manifest.task
         records = []
         for ep in ds.shard_episodes(shard, None, mode):
             for s in ep.samples:

@@ -141,21 +141,24 @@ def rephrase_route(rng, text: str) -> str:
     return out
 
 
-def rephrase(rng: np.random.Generator, text: str, task: str, style: str) -> str:
-    """One candidate rephrasing (the validator decides whether it is kept)."""
-    if task == "objectnav":
-        m = re.match(r"^search for (an? \w+)\.$", text.strip(), re.IGNORECASE)
-        if m:
-            return _nouns(rng, pick(rng, OBJECTNAV).format(o=m.group(1)))
-    if task == "follow":
-        m = re.search(r"\bthe ((?:man|woman) .*?)(?: wherever they go)?\.$", text.strip())
-        if m:
-            return pick(rng, FOLLOW).format(d=m.group(1))
-    if task == "eqa":
-        m = re.match(r"^what color is (the .+)\?$", text.strip(), re.IGNORECASE)
-        if m:
-            return _nouns(rng, pick(rng, EQA_COLOR).format(o=m.group(1)))
-        m = re.match(r"^what room is (the .+) located in\?$", text.strip(), re.IGNORECASE)
-        if m:
-            return _nouns(rng, pick(rng, EQA_ROOM).format(o=m.group(1)))
+def rephrase_search(rng: np.random.Generator, text: str) -> str:
+    """"Search for a chair." in other words (ObjectNav)."""
+    m = re.match(r"^search for (an? \w+)\.$", text.strip(), re.IGNORECASE)
+    return _nouns(rng, pick(rng, OBJECTNAV).format(o=m.group(1))) if m else rephrase_route(rng, text)
+
+
+def rephrase_follow(rng: np.random.Generator, text: str) -> str:
+    """"Follow the man in ..." in other words, the description kept whole."""
+    m = re.search(r"\bthe ((?:man|woman) .*?)(?: wherever they go)?\.$", text.strip())
+    return pick(rng, FOLLOW).format(d=m.group(1)) if m else rephrase_route(rng, text)
+
+
+def rephrase_question(rng: np.random.Generator, text: str) -> str:
+    """An EQA question in other words: what colour, or what room."""
+    m = re.match(r"^what color is (the .+)\?$", text.strip(), re.IGNORECASE)
+    if m:
+        return _nouns(rng, pick(rng, EQA_COLOR).format(o=m.group(1)))
+    m = re.match(r"^what room is (the .+) located in\?$", text.strip(), re.IGNORECASE)
+    if m:
+        return _nouns(rng, pick(rng, EQA_ROOM).format(o=m.group(1)))
     return rephrase_route(rng, text)

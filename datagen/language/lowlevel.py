@@ -12,8 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from datagen.episode import LABEL_LEN, EpisodePlan, InstructionText
 from datagen.language.words import capitalize, number, pick
+from datagen.store.labels import pad
+from datagen.store.layout import sample_id
 from datagen.world.actions import Action
 
 MAX_FRAMES = 20  # a window holds fewer than 20 steps: at most 19 actions
@@ -89,17 +90,8 @@ def cut(episode_id: str, actions, rng: np.random.Generator, share: float) -> lis
     return windows
 
 
-def attach(plan: EpisodePlan, rng: np.random.Generator, share: float) -> None:
-    """Cut low-level windows from a planned expert episode: its instructions and windows."""
-    windows = cut(plan.episode_id, plan.actions, rng, share)
-    plan.instructions.extend(InstructionText(w.instruction_id, "lowlevel", "lowlevel", w.text) for w in windows)
-    plan.extra["lowlevel"] = windows
-
-
 def sample_rows(episode_id: str, task: str, actions, windows: list[Window]) -> dict:
     """The samples of the windows: one per frame S..E, labelled with the window's rest then STOP."""
-    from datagen.store.layout import sample_id
-
     rows: dict[str, list] = {k: [] for k in ("sample_id", "episode_id", "task", "kind", "start_step", "step",
                                              "instruction_id", "instruction", "actions", "answer")}
     for w in windows:
@@ -119,5 +111,4 @@ def instruction_rows(episode_id: str, windows: list[Window]) -> dict:
 
 
 def label(actions, t: int, end: int) -> list[int]:
-    out = [int(a) for a in actions[t:end]][:LABEL_LEN]
-    return out + [int(Action.STOP)] * (LABEL_LEN - len(out))
+    return pad(list(actions[t:end]))

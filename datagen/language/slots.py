@@ -30,8 +30,10 @@ def tokens(text: str) -> list[str]:
     return [SYNONYMS.get(w, w) for w in words]
 
 
-def extract(text: str, task: str) -> dict:
-    """The slots of one instruction (comparable with ==)."""
+def extract(text: str, families: tuple[str, ...] = ()) -> dict:
+    """The slots of one instruction (comparable with ==): objects, colours, rooms, directions
+    and counts, plus the `families` a task asks for ("question": wh-word and attribute;
+    "person": who and what they wear)."""
     words = tokens(text)
     joined = " ".join(words)
     objects, colors = Counter(), Counter()
@@ -54,17 +56,17 @@ def extract(text: str, task: str) -> dict:
     counts = [int(w) if w.isdigit() else _COUNTS[w] for w in words if w.isdigit() or w in _COUNTS and w != "zero"]
     out = {"objects": sorted(objects.items()), "colors": sorted(colors.items()), "rooms": sorted(rooms.items()),
            "directions": directions, "counts": counts}
-    if task == "eqa":
+    if "question" in families:
         wh = next((w for w in WH if re.search(rf"\b{w}\b", joined)), "")
         attribute = "color" if "color" in words or "colour" in words else "room" if "room" in words else ""
         out |= {"wh": wh, "attribute": attribute}
-    if task == "follow":
+    if "person" in families:
         out |= {"person": sorted(w for w in words if w in ("man", "woman")),
                 "garments": sorted(w for w in words if w in GARMENTS)}
     return out
 
 
-def check(original: str, variant: str, task: str, seen: set[str] = frozenset()) -> str | None:
+def check(original: str, variant: str, families: tuple[str, ...] = (), seen: set[str] = frozenset()) -> str | None:
     """None if `variant` is an acceptable rephrasing of `original`, else the reason it is not."""
     v = variant.strip()
     if not v:
@@ -73,7 +75,7 @@ def check(original: str, variant: str, task: str, seen: set[str] = frozenset()) 
         return "same_as_original"
     if _norm(v) in {_norm(s) for s in seen}:
         return "duplicate"
-    a, b = extract(original, task), extract(v, task)
+    a, b = extract(original, families), extract(v, families)
     for key in a:
         if a[key] != b[key]:
             return f"lost_{key}"

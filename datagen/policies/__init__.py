@@ -14,55 +14,25 @@ from __future__ import annotations
 
 import hashlib
 import importlib
-from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
+from datagen.errors import ConfigError
+from datagen.policies.base import EpisodeInfo, Policy, PolicyError, check_actions
+from datagen.policies.baseline import BaselinePolicy
+from datagen.policies.expert import ExpertPolicy
+from datagen.policies.remote import RemotePolicy
 
-from datagen.errors import ConfigError, DatagenError
-
-
-class PolicyError(DatagenError):
-    """The policy failed on one episode (server down, garbage answer): the episode is dropped."""
-
-
-@dataclass(frozen=True)
-class EpisodeInfo:
-    episode_id: str
-    task: str
-    instruction: str
-    goal: dict = field(default_factory=dict)
-
-
-class Policy:
-    """The interface. `needs_frames = False` lets the driver skip rendering (the expert)."""
-
-    needs_frames = True
-
-    def reset(self, episode: EpisodeInfo) -> None:
-        pass
-
-    def act(self, frame: np.ndarray | None, instruction: str) -> list[int]:
-        raise NotImplementedError
-
-    def close(self) -> None:
-        pass
+__all__ = ["EpisodeInfo", "Policy", "PolicyError", "check_actions", "digest", "load"]
 
 
 def load(spec: str, timeout_s: float = 10.0) -> Policy:
     """The policy a `--policy` value names; a clear ConfigError if it names nothing usable."""
     if spec == "expert":
-        from datagen.policies.expert import ExpertPolicy
-
         return ExpertPolicy()
     if spec.startswith(("http://", "https://")):
-        from datagen.policies.remote import RemotePolicy
-
         return RemotePolicy(spec, timeout_s=timeout_s)
     path = Path(spec)
     if path.suffix == ".npz" or path.exists():
-        from datagen.policies.baseline import BaselinePolicy
-
         return BaselinePolicy.load(path)
     if ":" in spec:
         module, _, attr = spec.partition(":")
@@ -84,12 +54,3 @@ def digest(spec: str) -> str:
     if path.is_file():
         return hashlib.sha256(path.read_bytes()).hexdigest()[:16]
     return hashlib.sha256(spec.encode()).hexdigest()[:16]
-
-
-def check_actions(actions, where: str) -> list[int]:
-    """1-4 actions, each 0-3: anything else is the policy's fault, named."""
-    if not isinstance(actions, (list, tuple)) or not 1 <= len(actions) <= 4 or \
-            not all(isinstance(a, (int, np.integer)) and not isinstance(a, bool) and 0 <= a <= 3 for a in actions):
-        raise PolicyError(f"{where} returned {actions!r}; a policy returns 1-4 actions, each 0-3 "
-                          "(stop, forward, left, right)")
-    return [int(a) for a in actions]

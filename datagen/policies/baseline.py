@@ -14,9 +14,11 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+from tqdm import tqdm
 
 from datagen.errors import ConfigError, StoreError
-from datagen.policies import EpisodeInfo, Policy
+from datagen.policies.base import EpisodeInfo, Policy
+from datagen.store.reader import open_dataset
 
 PIXELS = (8, 8)
 WORD_BUCKETS = 256
@@ -73,10 +75,6 @@ class BaselinePolicy(Policy):
 
 def train(roots: list[Path], task: str | None = "vln", progress: bool = False) -> BaselinePolicy:
     """Fit on every nav sample of the datasets under `roots`."""
-    from tqdm import tqdm
-
-    from datagen.store.reader import open_dataset
-
     xs, ys, episodes = [], [], 0
     datasets = [open_dataset(r) for r in roots]
     total = sum(d.num_episodes for d in datasets)

@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from datagen.policies import EpisodeInfo, Policy
+from datagen.policies.base import EpisodeInfo, Policy
 
 
 class ExpertPolicy(Policy):

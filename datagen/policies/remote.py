@@ -15,8 +15,9 @@ import json
 import numpy as np
 
 from datagen import net
-from datagen.policies import EpisodeInfo, Policy, PolicyError, check_actions
-from datagen.world.actions import TOKENS
+from datagen.policies.base import EpisodeInfo, Policy, PolicyError, check_actions
+from datagen.store.jpeg import encode_jpeg
+from datagen.store.labels import TOKENS
 
 PROTOCOL = "datagen-policy/1"
 RETRIES = 3
@@ -36,8 +37,6 @@ class RemotePolicy(Policy):
                               "instruction": episode.instruction})
 
     def act(self, frame: np.ndarray | None, instruction: str) -> list[int]:
-        from datagen.rollout import encode_jpeg
-
         body = {"protocol": PROTOCOL, "episode_id": self.episode_id, "step": self.step, "instruction": instruction,
                 "image_jpeg_b64": base64.b64encode(encode_jpeg(frame, self.jpeg_quality)).decode("ascii"),
                 "width": int(frame.shape[1]), "height": int(frame.shape[0])}

@@ -12,6 +12,7 @@ from mcap.reader import make_reader
 
 from datagen.errors import StoreError
 from datagen.store import well_known as wk
+from datagen.store.layout import sample_id
 
 
 def check(path: Path) -> dict:
@@ -37,8 +38,6 @@ def check(path: Path) -> dict:
 def nav_samples(path: Path) -> list[dict]:
     """The nav samples an MCAP holds, rebuilt from its /datagen/step messages, in the
     samples.parquet column names (video S = 0 .. T, label = next 4 actions)."""
-    from datagen.store.layout import sample_id
-
     out = []
     with open(path, "rb") as f:
         for _, channel, message in make_reader(f).iter_messages(topics=[wk.TOPIC_STEP]):

@@ -19,7 +19,6 @@ import numpy as np
 from mcap.writer import CompressionType, Writer
 
 from datagen.store import well_known as wk
-from datagen.world.palette import rgba
 
 # the optical frame (z forward, x right, y down) inside the agent frame (x forward, z up)
 _OPTICAL = (-0.5, 0.5, -0.5, 0.5)
@@ -37,63 +36,21 @@ def _pose(x, y, z, yaw=0.0) -> dict:
     return {"position": {"x": float(x), "y": float(y), "z": float(z)}, "orientation": _yaw_quat(float(yaw))}
 
 
-def _color(name: str) -> dict:
-    try:
-        r, g, b, a = rgba(name)
-    except KeyError:
-        r, g, b, a = 0.6, 0.6, 0.6, 1.0
-    return {"r": r, "g": g, "b": b, "a": a}
-
-
-def scene_entities(spec, stamp: dict) -> list[dict]:
-    """Walls and every object as SceneEntity cubes/cylinders/spheres, named by their ids."""
-    entities = []
-
-    def primitives(parts):
-        out = {"cubes": [], "cylinders": [], "spheres": []}
-        for p in parts:
-            if p.material in ("floor", "ceiling"):
-                continue
-            pose = _pose(*p.pos, p.yaw)
-            if p.shape == "box":
-                out["cubes"].append({"pose": pose, "size": {"x": 2 * p.size[0], "y": 2 * p.size[1], "z": 2 * p.size[2]},
-                                     "color": _color(p.color)})
-            elif p.shape == "cylinder":
-                d = 2 * p.size[0]
-                out["cylinders"].append({"pose": pose, "size": {"x": d, "y": d, "z": 2 * p.size[1]}, "bottom_scale": 1.0,
-                                         "top_scale": 1.0, "color": _color(p.color)})
-            else:
-                d = 2 * p.size[0]
-                out["spheres"].append({"pose": pose, "size": {"x": d, "y": d, "z": d}, "color": _color(p.color)})
-        return out
-
-    entities.append({"timestamp": stamp, "frame_id": wk.FRAME_WORLD, "id": "walls", "lifetime": {"sec": 0, "nsec": 0},
-                     "frame_locked": False, "metadata": [{"key": "kind", "value": "walls"}],
-                     **primitives(spec.structure)})
-    for obj in spec.objects:
-        entities.append({"timestamp": stamp, "frame_id": wk.FRAME_WORLD, "id": obj.id, "lifetime": {"sec": 0, "nsec": 0},
-                         "frame_locked": False,
-                         "metadata": [{"key": "category", "value": obj.category}, {"key": "color", "value": obj.color},
-                                      {"key": "room", "value": obj.room}],
-                         **primitives(obj.parts)})
-    return entities
-
-
-def human_entities(tracks: dict, t: int, stamp: dict) -> list[dict]:
-    """Each human of a following episode at step t: a body in its top's colour and a head."""
-    from datagen.world.humans import AVATARS, HUMAN_RADIUS_M
-
-    colors = {a.key: a.top_color for a in AVATARS}
-    out = []
-    for key, track in sorted(tracks.items()):
-        x, y, yaw = track[min(t, len(track) - 1)]
-        d = 2 * HUMAN_RADIUS_M
-        out.append({"timestamp": stamp, "frame_id": wk.FRAME_WORLD, "id": f"human/{key}", "lifetime": {"sec": 0, "nsec": 0},
-                    "frame_locked": False, "metadata": [{"key": "avatar", "value": key}],
-                    "cylinders": [{"pose": _pose(x, y, 0.75, yaw), "size": {"x": d, "y": d, "z": 1.5}, "bottom_scale": 1.0,
-                                   "top_scale": 1.0, "color": _color(colors.get(key, "gray"))}],
-                    "spheres": [{"pose": _pose(x, y, 1.62, yaw), "size": {"x": 0.24, "y": 0.24, "z": 0.24},
-                                 "color": _color("beige")}]})
+def entity(rec: dict, stamp: dict) -> dict:
+    """A plain entity record (see `world/markup.py`) as a foxglove.SceneEntity."""
+    out = {"timestamp": stamp, "frame_id": wk.FRAME_WORLD, "id": rec["id"], "lifetime": {"sec": 0, "nsec": 0},
+           "frame_locked": False, "metadata": [{"key": k, "value": str(v)} for k, v in rec.get("metadata", {}).items()]}
+    for kind in ("cubes", "cylinders", "spheres"):
+        prims = []
+        for p in rec.get(kind, ()):
+            r, g, b, a = p["rgba"]
+            sx, sy, sz = p["size"]
+            prim = {"pose": _pose(*p["pos"], p.get("yaw", 0.0)), "size": {"x": sx, "y": sy, "z": sz},
+                    "color": {"r": r, "g": g, "b": b, "a": a}}
+            if kind == "cylinders":
+                prim |= {"bottom_scale": 1.0, "top_scale": 1.0}
+            prims.append(prim)
+        out[kind] = prims
     return out
 
 
@@ -134,26 +91,28 @@ class McapSink:
     def _put(self, topic: str, t_ns: int, msg: dict, seq: int = 0) -> None:
         self._writer.add_message(self._channels[topic], t_ns, json.dumps(msg, separators=(",", ":")).encode(), t_ns, seq)
 
-    def add_episode(self, episode: dict, frames: dict, labels: list, spec, occupancy) -> None:
+    def add_episode(self, episode: dict, frames: dict, labels: list, scene: list[dict], occupancy,
+                    moving=None) -> None:
         """One episode: its row, its frame columns (rgb, x, y, yaw, action), labels per step,
-        the scene it ran in and (occ, x0, y0, cell) of its map."""
+        the entity records of its scene, (occ, x0, y0, cell) of its map or None, and
+        `moving(t)`: the entity records a task moves at step t (the humans), if any."""
         t0 = self.clock_ns + wk.EPISODE_GAP_NS
         stamp = _time(t0)
         h = float(episode["camera_height"])
         self._put(wk.TOPIC_SCENE, t0, {"deletions": [{"timestamp": stamp, "type": 1, "id": ""}],
-                                       "entities": scene_entities(spec, stamp)})
-        occ, x0, y0, cell = occupancy
-        self._put(wk.TOPIC_MAP, t0, occupancy_grid(occ, x0, y0, cell, stamp))
+                                       "entities": [entity(e, stamp) for e in scene]})
+        if occupancy is not None:
+            occ, x0, y0, cell = occupancy
+            self._put(wk.TOPIC_MAP, t0, occupancy_grid(occ, x0, y0, cell, stamp))
         self._put(wk.TOPIC_PLAN, t0, {"timestamp": stamp, "frame_id": wk.FRAME_WORLD,
                                       "poses": [_pose(x, y, 0.0, yaw) for x, y, yaw in
                                                 zip(frames["x"], frames["y"], frames["yaw"])]})
         n = len(frames["step"])
-        tracks = json.loads(episode.get("goal") or "{}").get("tracks") if episode.get("task") == "follow" else None
         for t in range(n):
             ts_ns = t0 + t * wk.STEP_NS
             st = _time(ts_ns)
-            if tracks:
-                self._put(wk.TOPIC_HUMANS, ts_ns, {"deletions": [], "entities": human_entities(tracks, t, st)}, t)
+            if moving is not None:
+                self._put(wk.TOPIC_MOVING, ts_ns, {"deletions": [], "entities": [entity(e, st) for e in moving(t)]}, t)
             self._put(wk.TOPIC_TF, ts_ns, {"timestamp": st, "parent_frame_id": wk.FRAME_WORLD,
                                            "child_frame_id": wk.FRAME_AGENT,
                                            "translation": {"x": frames["x"][t], "y": frames["y"][t], "z": 0.0},

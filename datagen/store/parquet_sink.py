@@ -11,6 +11,7 @@ not at all.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import shutil
 from pathlib import Path
@@ -20,8 +21,9 @@ import pyarrow.parquet as pq
 
 from datagen.errors import StoreError
 from datagen.store import layout
+from datagen.store.manifest import ShardManifest
 from datagen.store.schema import arrow_schema, schema_sha256
-from datagen.store.sha import file_sha256, write_json_atomic
+from datagen.store.sha import file_sha256
 
 UNCOMPRESSED = {"frames": ("rgb",)}
 
@@ -43,8 +45,8 @@ def write_table(path: Path, table: str, columns: dict) -> None:
 
 
 class ShardWriter:
-    def __init__(self, root: Path, name: layout.ShardName, manifest: dict):
-        self.root, self.name, self.manifest = Path(root), name, dict(manifest)
+    def __init__(self, root: Path, name: layout.ShardName, header: ShardManifest):
+        self.root, self.name, self.header = Path(root), name, header
         self.tmp = layout.tmp_shard_dir(self.root, name, os.getpid())
         self.final = layout.shard_dir(self.root, name)
         self.rows = {t: {f: [] for f in arrow_schema(t).names} for t in ("episodes", "samples", "instructions")}
@@ -93,7 +95,7 @@ class ShardWriter:
                 v = cols[k]
                 store[k].extend(v if isinstance(v, list) else [v])
 
-    def finish(self, counts: dict) -> dict:
+    def finish(self, counts: dict) -> ShardManifest:
         """Close all files, write the manifest last, rename into place. Returns the manifest."""
         try:
             self._frames.close()
@@ -106,14 +108,12 @@ class ShardWriter:
                 files[fname] = self._describe(fname, rows[table])
             for fname in self.extra_files:
                 files[fname] = self._describe(fname, None)
-            manifest = {
-                **self.manifest,
-                "shard": str(self.name), "schema_version": layout.SCHEMA_VERSION, "schema_sha256": schema_sha256(),
-                "counts": {**counts, "episodes": rows["episodes"], "frames": rows["frames"], "samples": rows["samples"],
-                           "instructions": rows["instructions"]},
-                "files": files,
-            }
-            write_json_atomic(self.tmp / layout.SHARD_MANIFEST, manifest)
+            manifest = dataclasses.replace(
+                self.header, shard=str(self.name), schema_version=layout.SCHEMA_VERSION, schema_sha256=schema_sha256(),
+                counts={**counts, "episodes": rows["episodes"], "frames": rows["frames"], "samples": rows["samples"],
+                        "instructions": rows["instructions"]},
+                files=files)
+            manifest.save(self.tmp)
             if self.final.exists():  # a stale shard without a valid manifest: it does not exist
                 shutil.rmtree(self.final)
             os.replace(self.tmp, self.final)

@@ -19,13 +19,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator
 
-import cv2
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
 from datagen.errors import StoreError
 from datagen.store import layout, overlay
+from datagen.store.jpeg import decode_jpeg
+from datagen.store.manifest import ShardManifest, finished_shards
 
 SAMPLE_COLUMNS = ["sample_id", "episode_id", "kind", "start_step", "step", "instruction_id", "instruction",
                   "actions", "answer"]
@@ -59,30 +60,11 @@ class Episode:
 @dataclass(frozen=True)
 class Shard:
     path: Path
-    manifest: dict
+    manifest: ShardManifest
 
     @property
     def name(self) -> str:
         return self.path.name
-
-
-_RGB = getattr(cv2, "IMREAD_COLOR_RGB", None)  # OpenCV >= 4.10 decodes straight to RGB
-
-
-def decode_jpeg(data: bytes, where: str, out: np.ndarray | None = None) -> np.ndarray:
-    """JPEG bytes -> uint8 HxWx3 RGB (into `out` when given)."""
-    buf = np.frombuffer(data, np.uint8)
-    img = cv2.imdecode(buf, _RGB) if _RGB is not None else cv2.imdecode(buf, cv2.IMREAD_COLOR)
-    if img is None:
-        raise StoreError(f"{where}: a frame is not a decodable JPEG; run `datagen validate` on the dataset")
-    if _RGB is None:
-        img = cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
-    if out is None:
-        return img
-    if out.shape != img.shape:
-        raise StoreError(f"{where}: frames of one episode differ in size")
-    out[...] = img
-    return out
 
 
 def _read(path: Path, columns=None, filters=None) -> pa.Table:
@@ -97,32 +79,20 @@ class Dataset:
 
     def __init__(self, root: str | Path):
         self.root = Path(root)
-        d = layout.shards_dir(self.root)
-        if not d.is_dir():
-            raise StoreError(f"{self.root} holds no dataset (no shards/ directory); make one with `datagen rollout`")
-        shards = []
-        for path in sorted(d.iterdir()):
-            if path.name.startswith(layout.TMP_PREFIX) or not path.is_dir():
-                continue
-            try:
-                manifest = json.loads((path / layout.SHARD_MANIFEST).read_text())
-            except (OSError, ValueError):
-                continue  # a shard without a valid manifest does not exist
-            shards.append(Shard(path, manifest))
-        self._shards = shards
+        self._shards = [Shard(path, m) for path, m in finished_shards(self.root)]
         self._index: dict[str, tuple[Shard, int]] | None = None
 
     def shards(self, task: str | None = None, split: str | None = None, source: str | None = None) -> list[Shard]:
-        return [s for s in self._shards if (task is None or s.manifest.get("task") == task)
-                and (split is None or s.manifest.get("split") == split)
-                and (source is None or s.manifest.get("source") == source)]
+        return [s for s in self._shards if (task is None or s.manifest.task == task)
+                and (split is None or s.manifest.split == split)
+                and (source is None or s.manifest.source == source)]
 
     def __len__(self) -> int:
-        return sum(s.manifest["counts"]["samples"] for s in self._shards)
+        return sum(s.manifest.counts["samples"] for s in self._shards)
 
     @property
     def num_episodes(self) -> int:
-        return sum(s.manifest["counts"]["episodes"] for s in self._shards)
+        return sum(s.manifest.counts["episodes"] for s in self._shards)
 
     # -- iteration ---------------------------------------------------------------------------
     def episodes(self, task: str | None = None, split: str | None = None, source: str | None = None,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 from functools import lru_cache
 from pathlib import Path
@@ -36,8 +37,6 @@ def arrow_schema(table: str, version: int = SCHEMA_VERSION) -> pa.Schema:
 
 def schema_sha256(version: int = SCHEMA_VERSION) -> str:
     """A fingerprint of the schema files, recorded in manifests."""
-    import hashlib
-
     h = hashlib.sha256()
     for path in sorted((SCHEMAS_DIR / f"v{version}").glob("*.json")):
         h.update(path.name.encode() + b"\0" + path.read_bytes())

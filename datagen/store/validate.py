@@ -19,7 +19,9 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from datagen.store import layout
+from datagen.errors import StoreError
+from datagen.store import layout, overlay
+from datagen.store.mcap_reader import check
 from datagen.store.schema import arrow_schema
 from datagen.store.sha import file_sha256
 
@@ -141,9 +143,6 @@ def _shard(d: Path, faults: list[Fault], decode: bool) -> dict | None:
     _overlays(d, tables, faults)
     for fname in files:
         if fname.endswith(".mcap"):
-            from datagen.errors import StoreError
-            from datagen.store.mcap_reader import check
-
             try:
                 counts = check(d / fname)
                 frames = tables["frames"].metadata.num_rows
@@ -158,8 +157,6 @@ def _shard(d: Path, faults: list[Fault], decode: bool) -> dict | None:
 def _overlays(d: Path, tables: dict, faults: list[Fault]) -> None:
     """Each overlay: its own files and manifest, made for this shard, its samples pointing
     at frames the shard has."""
-    from datagen.store import overlay
-
     root = layout.overlays_dir(d)
     if not root.is_dir():
         return

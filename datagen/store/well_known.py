@@ -11,7 +11,7 @@ TOPIC_RGB = "/camera/rgb"
 TOPIC_TF = "/tf"
 TOPIC_PLAN = "/plan"
 TOPIC_SCENE = "/scene"
-TOPIC_HUMANS = "/humans"
+TOPIC_MOVING = "/scene/moving"  # what a task moves each step (following: the humans)
 TOPIC_MAP = "/map"
 TOPIC_STEP = "/datagen/step"
 
@@ -20,7 +20,7 @@ SCHEMA_OF_TOPIC = {
     TOPIC_TF: "foxglove.FrameTransform",
     TOPIC_PLAN: "foxglove.PosesInFrame",
     TOPIC_SCENE: "foxglove.SceneUpdate",
-    TOPIC_HUMANS: "foxglove.SceneUpdate",
+    TOPIC_MOVING: "foxglove.SceneUpdate",
     TOPIC_MAP: "foxglove.Grid",
     TOPIC_STEP: "datagen.Step",
 }

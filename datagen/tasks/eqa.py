@@ -18,10 +18,12 @@ import numpy as np
 
 from datagen.episode import EpisodePlan, InstructionText, SceneContext
 from datagen.errors import EpisodeSamplingError
+from datagen.language import lexicon
 from datagen.language.words import noun
+from datagen.tasks.base import SliceSpec, Task
 from datagen.tasks.common import main_component, path_length, random_start, spl, viewpoint
 from datagen.world.actions import Action, step
-from datagen.world.sim import Embodiment
+from datagen.world.embodiment import Embodiment
 from experts import visibility
 from experts.geodesic import GeodesicFollower, finish_facing
 
@@ -69,7 +71,7 @@ def choose_question(spec, rng: np.random.Generator) -> tuple[str, str, str, str]
 
 
 def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodiment: Embodiment,
-                 max_steps: int = 500, expert: str = "default") -> EpisodePlan:
+                 max_steps: int) -> EpisodePlan:
     spec = ctx.spec
     navmap = ctx.navmap(embodiment.radius)
     reachable = main_component(navmap)
@@ -107,3 +109,28 @@ def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodi
                  "distance_to_goal": obj.distance_to(final.x, final.y), "steps": len(actions), "stopped": stopped},
         expert="shortest-path", answer=answer,
     )
+
+
+class EQATask(Task):
+    name = NAME
+    success_m = SEE_M
+    slot_families = ("question",)
+    mean_frames = 29.7
+
+    def plan_episode(self, ctx, rng, meta, embodiment, max_steps, expert):
+        return plan_episode(ctx, rng, meta, embodiment, max_steps)
+
+    def recipe_keys(self) -> dict[str, type]:
+        return {"eqa_nav_samples": int, "eqa_answer_samples": int, "eqa_mean_frames": float}
+
+    def slices(self, keys: dict) -> list[SliceSpec]:
+        """Episodes by navigation samples; each adds one answer sample after STOP."""
+        nav, answers = keys.get("eqa_nav_samples", 0), keys.get("eqa_answer_samples", 0)
+        mean = keys.get("eqa_mean_frames", self.mean_frames)
+        return [SliceSpec("gt", nav + answers, nav, mean, 1.0)] if nav else []
+
+    def rephrase(self, rng, text, style):
+        return lexicon.rephrase_question(rng, text)
+
+
+TASK = EQATask()

@@ -21,16 +21,19 @@ import numpy as np
 
 from datagen.episode import EpisodePlan, InstructionText, SceneContext
 from datagen.errors import EpisodeSamplingError
+from datagen.language import lexicon
 from datagen.language.words import pick
+from datagen.tasks.base import Task
 from datagen.tasks.common import main_component, path_length
 from datagen.world.actions import TURN_RAD, Action, Pose, step
-from datagen.world.humans import AVATARS, HUMAN_RADIUS_M, plan_path, resample
-from datagen.world.sim import Embodiment
+from datagen.world import markup
+from datagen.world.embodiment import Embodiment
+from datagen.world.humans import AVATARS, HUMAN_RADIUS_M
 from experts.follower import BAND_M as FR_BAND_M
 from experts.follower import HORIZON, HumanFollower, sees
+from experts.walks import plan_path, resample
 
 NAME = "follow"
-NEEDS_HUMANS = True
 SUCCESS_M = 2.0
 TARGET_PATH_M = (6.0, 18.0)
 APART_M = 2 * HUMAN_RADIUS_M + 0.25
@@ -99,7 +102,7 @@ def human_state(track: np.ndarray, t: int) -> tuple[float, float, float, float]:
 
 
 def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodiment: Embodiment,
-                 max_steps: int = 500, expert: str = "default") -> EpisodePlan:
+                 max_steps: int) -> EpisodePlan:
     spec = ctx.spec
     navmap = ctx.navmap(embodiment.radius)
     walk_map = ctx.navmap(max(HUMAN_RADIUS_M, embodiment.radius) + 0.05)  # humans go where the robot can follow
@@ -193,3 +196,29 @@ def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodi
         extra={"humans": {k: [list(s) for s in v] for k, v in states.items()}},
     )
 
+
+
+class FollowTask(Task):
+    name = NAME
+    success_m = SUCCESS_M
+    needs_humans = True
+    slot_families = ("person",)
+    mean_frames = 91.8
+
+    def plan_episode(self, ctx, rng, meta, embodiment, max_steps, expert):
+        return plan_episode(ctx, rng, meta, embodiment, max_steps)
+
+    def rephrase(self, rng, text, style):
+        return lexicon.rephrase_follow(rng, text)
+
+    def stats_extras(self, metrics: list[dict]) -> dict:
+        return {"FR": float(np.mean([m.get("following_rate", 0.0) for m in metrics])) if metrics else 0.0,
+                "robot_collisions": int(sum(m.get("robot_collisions", 0) for m in metrics)),
+                "human_collisions": int(sum(m.get("human_collisions", 0) for m in metrics))}
+
+    def moving_entities(self, goal: dict):
+        tracks = goal.get("tracks")
+        return (lambda t: markup.human_entities(tracks, t)) if tracks else None
+
+
+TASK = FollowTask()

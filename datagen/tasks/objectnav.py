@@ -14,16 +14,18 @@ import numpy as np
 
 from datagen.episode import EpisodePlan, InstructionText, SceneContext
 from datagen.errors import EpisodeSamplingError
+from datagen.language import lexicon
 from datagen.language.words import article
+from datagen.tasks.base import Relabeling, Task
 from datagen.tasks.common import main_component, path_length, random_start, spl
-from datagen.world.sim import Embodiment
+from datagen.world.embodiment import Embodiment
 from datagen.world.spec import OBJECTNAV_CATEGORIES
 from experts import visibility
+from experts.dagger import ObjectRelabeler
 from experts.explorer import APPROACH_M, FrontierExplorer, shortest_to_instance
 
 NAME = "objectnav"
 SUCCESS_M = 1.0
-EXPERTS = ("shortest",)  # besides the default frontier explorer
 START_ATTEMPTS = 40
 MIN_START_M = 2.5  # geodesic distance from the start to the nearest instance's STOP region
 
@@ -33,7 +35,7 @@ def instruction(category: str) -> str:
 
 
 def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodiment: Embodiment,
-                 max_steps: int = 500, expert: str = "default") -> EpisodePlan:
+                 max_steps: int, expert: str) -> EpisodePlan:
     spec = ctx.spec
     present = [c for c in OBJECTNAV_CATEGORIES if spec.objects_of(c)]
     if not present:
@@ -81,3 +83,28 @@ def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodi
                  "explore_steps": explored, "stopped": stopped},
         expert="frontier-explorer" if expert != "shortest" else "shortest-path",
     )
+
+
+class ObjectNavTask(Task):
+    name = NAME
+    success_m = SUCCESS_M
+    experts = ("shortest",)  # besides the default frontier explorer
+    has_relabeler = True
+    mean_frames = 60.7
+
+    def plan_episode(self, ctx, rng, meta, embodiment, max_steps, expert):
+        return plan_episode(ctx, rng, meta, embodiment, max_steps, expert)
+
+    def relabeling(self, ctx: SceneContext, gt: EpisodePlan) -> Relabeling:
+        """The shortest way to the nearest instance; success within 1 m of any instance."""
+        navmap = ctx.navmap(gt.embodiment.radius)
+        instances = [o for o in ctx.spec.objects if o.id in set(gt.goal["instances"])]
+        return Relabeling(ObjectRelabeler(navmap, instances, gt.poses, APPROACH_M),
+                          lambda p: min(o.distance_to(p[0], p[1]) for o in instances), SUCCESS_M,
+                          float(gt.metrics["geodesic_distance"]))
+
+    def rephrase(self, rng, text, style):
+        return lexicon.rephrase_search(rng, text)
+
+
+TASK = ObjectNavTask()

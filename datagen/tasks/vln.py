@@ -15,13 +15,15 @@ import math
 import numpy as np
 
 from datagen.episode import EpisodePlan, InstructionText, SceneContext
-from datagen.errors import EpisodeSamplingError
+from datagen.errors import ConfigError, EpisodeSamplingError
 from datagen.language import route
 from datagen.language.referring import landmarks
 from datagen.world.actions import Pose
 from datagen.world.navmap import NavMap
-from datagen.world.sim import Embodiment
+from datagen.tasks.base import Relabeling, SliceSpec, Task
 from datagen.tasks.common import main_component, random_start, view_cells, viewpoint
+from datagen.world.embodiment import Embodiment
+from experts.dagger import Relabeler
 from experts.geodesic import RouteFollower, Waypoint
 
 NAME = "vln"
@@ -101,7 +103,7 @@ def _chain(ctx: SceneContext, route_map: tuple[NavMap, dict], start: Pose, start
 
 
 def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodiment: Embodiment,
-                 max_steps: int = 500, expert: str = "default") -> EpisodePlan:
+                 max_steps: int) -> EpisodePlan:
     """Sample and solve one VLN episode on the navmap (nothing rendered)."""
     navmap = ctx.navmap(embodiment.radius)
     reachable = main_component(navmap)
@@ -144,3 +146,43 @@ def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodi
         expert="route-follower", extra={"legs": legs},
     )
 
+
+
+class VLNTask(Task):
+    name = NAME
+    success_m = SUCCESS_M
+    makes_lowlevel = True
+    has_relabeler = True
+    mean_frames = 63.3
+
+    def plan_episode(self, ctx, rng, meta, embodiment, max_steps, expert):
+        return plan_episode(ctx, rng, meta, embodiment, max_steps)
+
+    def relabeling(self, ctx: SceneContext, gt: EpisodePlan) -> Relabeling:
+        """Toward the next landmark not yet reached; success within 3 m of the goal point."""
+        gx, gy = gt.goal["x"], gt.goal["y"]
+        navmap = ctx.navmap(gt.embodiment.radius)
+        ref = float(gt.metrics.get("reference_path_length", gt.metrics.get("path_length", 0.0)))
+        return Relabeling(Relabeler(navmap, [tuple(w) for w in gt.goal["waypoints"]], gt.poses),
+                          lambda p: math.hypot(p[0] - gx, p[1] - gy), SUCCESS_M, ref)
+
+    def recipe_keys(self) -> dict[str, type]:
+        return {"vln_gt_samples": int, "vln_dagger_samples": int, "vln_lowlevel_samples": int,
+                "vln_mean_frames": float}
+
+    def slices(self, keys: dict) -> list[SliceSpec]:
+        """Ground truth with its low-level windows (no frames of their own), then DAgger."""
+        gt, low, dagger = (keys.get(f"vln_{k}_samples", 0) for k in ("gt", "lowlevel", "dagger"))
+        mean = keys.get("vln_mean_frames", self.mean_frames)
+        if gt and low > gt:
+            raise ConfigError("vln_lowlevel_samples cannot exceed vln_gt_samples")
+        share = low / gt if gt else 0.0
+        out = []
+        if gt:
+            out.append(SliceSpec("gt", gt + low, gt, mean, mean * share, {"lowlevel_share": share}))
+        if dagger:
+            out.append(SliceSpec("dagger", dagger, dagger, mean, 0.0, {"lowlevel_share": 0.0}))
+        return out
+
+
+TASK = VLNTask()

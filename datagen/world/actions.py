@@ -19,7 +19,6 @@ import numpy as np
 FORWARD_M = 0.25
 TURN_RAD = math.radians(30.0)
 SUBSTEP_M = 0.01
-TOKENS = ("stop", "forward", "left", "right")
 
 
 class Action(IntEnum):

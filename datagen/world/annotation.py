@@ -19,6 +19,8 @@ import json
 import math
 from pathlib import Path
 
+import cv2
+import mujoco
 import numpy as np
 
 from datagen.errors import SceneError
@@ -28,8 +30,6 @@ from datagen.world.spec import CATEGORIES, ROOM_TYPES, Part, Room, SceneObject, 
 
 def load(mjcf_path: str | Path, annotation_path: str | Path) -> SceneSpec:
     """Load and check a user scene; every problem raises SceneError naming the fix."""
-    import mujoco  # heavy: only when a user scene is loaded
-
     mjcf_path, annotation_path = Path(mjcf_path), Path(annotation_path)
     try:
         xml = mjcf_path.read_text()
@@ -81,8 +81,6 @@ def _rooms(ann, path: Path) -> list[Room]:
 
 def _obstacles(model, data) -> tuple[list[Part], dict[str, tuple[float, float, float, float, float]]]:
     """Every non-plane geom as a world-aligned box; and each body's (x0, y0, x1, y1, top)."""
-    import mujoco
-
     parts, boxes = [], {}
     for g in range(model.ngeom):
         if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE:
@@ -102,8 +100,6 @@ def _obstacles(model, data) -> tuple[list[Part], dict[str, tuple[float, float, f
 
 
 def _objects(ann, path: Path, rooms: list[Room], body_boxes) -> list[SceneObject]:
-    import cv2
-
     objects = []
     for k, o in enumerate(ann.get("objects", [])):
         if not isinstance(o, dict):

@@ -11,12 +11,13 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 
+from datagen.world.embodiment import OFFSCREEN_MAX
+from datagen.world.humans import AVATARS, avatar_parts
 from datagen.world.palette import FLOORS, MATERIALS, WALL_PAINTS, rgba
 from datagen.world.spec import Part, SceneSpec
 
 AGENT_BODY = "agent"
 CAMERA = "egocentric"
-OFFSCREEN_MAX = (1280, 960)
 
 
 def _fmt(values) -> str:
@@ -92,8 +93,6 @@ HUMAN_PARK = (0.0, 0.0, -20.0)  # where avatars not in an episode wait, always h
 
 def human_bodies(world: ET.Element) -> None:
     """The 8 avatars, each a body mocap plus two leg mocaps (see humans.py)."""
-    from datagen.world.humans import AVATARS, avatar_parts
-
     for a in AVATARS:
         for name, parts in avatar_parts(a).items():
             body = ET.SubElement(world, "body", name=f"human/{a.key}/{name}", mocap="true", pos=_fmt(HUMAN_PARK))
@@ -111,9 +110,7 @@ def build(spec: SceneSpec, humans: bool = False) -> str:
     visual(root)
     all_parts = list(spec.structure) + [p for o in spec.objects for p in o.parts]
     if humans:
-        from datagen.world.humans import AVATARS, avatar_parts
-
-        all_parts += [p for a in AVATARS for parts in avatar_parts(a).values() for p in parts]
+            all_parts += [p for a in AVATARS for parts in avatar_parts(a).values() for p in parts]
     _assets(root, all_parts)
     world = ET.SubElement(root, "worldbody")
     for k, light in enumerate(spec.lights):
@@ -147,8 +144,6 @@ def _augment_user(spec: SceneSpec, humans: bool = False) -> str:
                       diffuse="0.6 0.6 0.6", castshadow="false")
     agent_body(world)
     if humans:
-        from datagen.world.humans import AVATARS, avatar_parts
-
         _assets(root, [p for a in AVATARS for parts in avatar_parts(a).values() for p in parts])
         human_bodies(world)
     ET.indent(root)

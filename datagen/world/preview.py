@@ -15,6 +15,7 @@ from datagen.world import mjcf
 from datagen.world.actions import Pose
 from datagen.world.navmap import NavMap
 from datagen.world.palette import rgba
+from datagen.world.sim import Sim
 from datagen.world.spec import SceneSpec
 
 ROOM_TINTS = {
@@ -110,8 +111,6 @@ def room_views(spec: SceneSpec, navmap: NavMap, count: int = 4) -> list[Pose]:
 def write_preview(spec: SceneSpec, out: Path, radius: float = 0.3, views: int = 4, width: int = 640,
                   height: int = 480, camera_height: float = 1.1) -> list[Path]:
     """Write scene.xml, scene.json, map.png and view_<k>.png into `out`; returns the paths."""
-    from datagen.world.sim import Sim  # the renderer only when views are asked for
-
     out.mkdir(parents=True, exist_ok=True)
     navmap = NavMap.build(spec, radius)
     poses = room_views(spec, navmap, views)

@@ -19,51 +19,16 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import cv2  # noqa: E402
 import mujoco  # noqa: E402
+from mujoco import gl_context  # noqa: E402
 import numpy as np  # noqa: E402
 
-from datagen.errors import ConfigError  # noqa: E402
 from datagen.world import mjcf  # noqa: E402
 from datagen.world.actions import Pose  # noqa: E402
+from datagen.world.embodiment import HFOV_DEG, IMAGE_SIZE, OFFSCREEN_MAX, check_resolution  # noqa: E402
+from datagen.world.humans import leg_offsets  # noqa: E402
 from datagen.world.spec import SceneSpec  # noqa: E402
 
 HIDDEN_GROUP = 5
-CAMERA_HEIGHT_M = (0.88, 1.25)
-RADIUS_M = (0.1, 0.3)
-HFOV_DEG = 90.0
-
-
-@dataclass(frozen=True)
-class Embodiment:
-    """The robot of one episode: camera height, body radius, field of view, image size."""
-
-    camera_height: float
-    radius: float
-    hfov_deg: float = HFOV_DEG
-    width: int = 224
-    height: int = 224
-
-    @classmethod
-    def sample(cls, rng: np.random.Generator, width: int = 224, height: int = 224,
-               camera_height=CAMERA_HEIGHT_M, radius=RADIUS_M, hfov_deg: float = HFOV_DEG) -> "Embodiment":
-        """Draw the episode's embodiment; each range may be a number or a (lo, hi) pair."""
-        def draw(v):
-            return float(v) if np.isscalar(v) else float(rng.uniform(v[0], v[1]))
-        return cls(round(draw(camera_height), 4), round(draw(radius), 4), float(hfov_deg), int(width), int(height))
-
-    @property
-    def vfov_deg(self) -> float:
-        return math.degrees(2 * math.atan(math.tan(math.radians(self.hfov_deg) / 2) * self.height / self.width))
-
-    def intrinsics(self) -> tuple[float, float, float, float]:
-        """(fx, fy, cx, cy) in pixels of the pinhole camera."""
-        fx = self.width / 2 / math.tan(math.radians(self.hfov_deg) / 2)
-        return fx, fx, self.width / 2, self.height / 2
-
-
-def check_resolution(width: int, height: int) -> None:
-    if not (16 <= width <= mjcf.OFFSCREEN_MAX[0] and 16 <= height <= mjcf.OFFSCREEN_MAX[1]):
-        raise ConfigError(f"resolution {width}x{height} is out of range: width 16-{mjcf.OFFSCREEN_MAX[0]}, "
-                          f"height 16-{mjcf.OFFSCREEN_MAX[1]}")
 
 
 _GL = None
@@ -77,9 +42,7 @@ def make_gl_current():
     """
     global _GL
     if _GL is None:
-        from mujoco import gl_context
-
-        _GL = gl_context.GLContext(*mjcf.OFFSCREEN_MAX)
+        _GL = gl_context.GLContext(*OFFSCREEN_MAX)
     _GL.make_current()
     return _GL
 
@@ -95,7 +58,7 @@ class Sim:
         xml: MJCF to compile instead of `mjcf.build(spec)` (a task may add bodies).
     """
 
-    def __init__(self, spec: SceneSpec, width: int = 224, height: int = 224, hfov_deg: float = HFOV_DEG,
+    def __init__(self, spec: SceneSpec, width: int = IMAGE_SIZE[0], height: int = IMAGE_SIZE[1], hfov_deg: float = HFOV_DEG,
                  cull: bool = True, xml: str | None = None, humans: bool = False):
         check_resolution(width, height)
         self.spec = spec
@@ -174,8 +137,6 @@ class Sim:
     def set_humans(self, states: dict) -> None:
         """Place avatars: key -> (x, y, yaw, gait phase rad). Avatars not named are parked
         out of sight. The legs swing about the hip with the phase."""
-        from datagen.world.humans import leg_offsets
-
         self._parked[:] = False
         for key, entry in self._humans.items():
             if key not in states:

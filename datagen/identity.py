@@ -1,0 +1,54 @@
+"""What an episode, a scene and a shard are for a config: pure functions of (config, index).
+
+Shard k holds episodes [k * E, (k + 1) * E) in index order; episode i draws its randomness
+from (seed, task, split, i) and its scene from (seed, split, i // episodes_per_scene), so the
+shard layout and the worker count change how work is grouped, never what is made.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from datagen.config import RolloutConfig
+from datagen.rng import key_entropy, make_rng
+from datagen.store import layout
+from datagen.world import scenegen
+
+
+def scene_seed(config: RolloutConfig, index: int) -> int:
+    lo, hi = scenegen.SPLITS[config.split]
+    scene_index = index // config.episodes_per_scene
+    return lo + key_entropy("scene-pick", config.seed, config.split, scene_index) % (hi - lo)
+
+
+def scene_radius(config: RolloutConfig) -> float:
+    """The robot radius a config's scenes are generated for (doorways wide enough for it)."""
+    return max(0.3, config.radius_m[1])
+
+
+def shard_episodes(config: RolloutConfig, shard: int) -> range:
+    e = config.episodes_per_shard
+    return range(shard * e, (shard + 1) * e)
+
+
+def shard_name(config: RolloutConfig, shard: int) -> layout.ShardName:
+    return layout.ShardName(config.task, config.source, config.split, config.config_hash, shard)
+
+
+def episode_id(config: RolloutConfig, index: int) -> str:
+    return layout.episode_id(config.task, config.source, config.split, config.seed, index)
+
+
+def episode_rng(config: RolloutConfig, index: int, attempt: int) -> np.random.Generator:
+    """The randomness of planning episode `index` (attempt k after k failed samplings)."""
+    return make_rng(config.seed, config.task, config.split, index, attempt)
+
+
+def lowlevel_rng(seed: int, split: str, index: int) -> np.random.Generator:
+    """Which low-level windows are cut from episode `index` (augment cuts the same later)."""
+    return make_rng(seed, "lowlevel", split, index)
+
+
+def dagger_rng(config: RolloutConfig, index: int) -> np.random.Generator:
+    """Whose turn each step of a DAgger episode is (the coin of beta)."""
+    return make_rng(config.seed, "dagger", config.task, config.split, config.dagger_round, index)
