@@ -21,7 +21,8 @@ from datagen.config import RolloutConfig  # noqa: E402
 from datagen.episode import SceneContext  # noqa: E402
 from datagen.policies import Policy  # noqa: E402
 from datagen.identity import scene_seed  # noqa: E402
-from datagen.planning import plan_one  # noqa: E402
+from datagen.drivers import PolicyDriver  # noqa: E402
+from datagen.planning import Scene, plan_one  # noqa: E402
 from datagen.world import scenegen  # noqa: E402
 from datagen.world.sim import Sim  # noqa: E402
 from experts import dagger as relabel  # noqa: E402
@@ -41,28 +42,27 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--episodes", type=int, default=20)
     args = ap.parse_args()
-    from datagen import dagger
-
-    config = RolloutConfig(task="vln", split="train", episodes_per_scene=4)
+    config = RolloutConfig(task="vln", split="train", episodes_per_scene=4, max_steps=300, source="dagger-r1")
     spent, states = [0.0], [0]
     original = relabel.Relabeler.label
 
-    def timed(self, pose):
+    def timed(self, pose, n):
         t0 = time.perf_counter()
-        out = original(self, pose)
+        out = original(self, pose, n)
         spent[0] += time.perf_counter() - t0
         states[0] += 1
         return out
 
     relabel.Relabeler.label = timed
     ctx, policy = None, RandomPolicy()
+    driver = PolicyDriver(config, policy, 0.5, config.source, render_frames=False)
     for i in range(args.episodes):
         seed = scene_seed(config, i)
         if ctx is None or ctx.spec.seed != seed:
             ctx = SceneContext.build(scenegen.generate(seed))
         gt, _ = plan_one(config, ctx, i)
         if gt is not None:
-            dagger.drive(ctx, gt, policy, 0.5, np.random.default_rng(i), 300, "dagger-r1")
+            driver.drive(Scene(ctx.spec, ctx), None, gt)
     label_ms = 1e3 * spent[0] / max(states[0], 1)
     sim = Sim(ctx.spec, 224, 224)
     pose = gt.poses[0]

@@ -88,16 +88,19 @@ def _rss_mb() -> float:
 
 
 def memory(shards: int) -> None:
-    from datagen import runner
     from datagen.config import RolloutConfig
+    from datagen.identity import scene_seed, shard_name
+    from datagen.planning import close_planner, plan_one
+    from datagen.shard import run_shard
+    from datagen.store.manifest import ShardManifest
 
     config = RolloutConfig(task="vln", episodes_per_shard=4, width=96, height=96)
     with tempfile.TemporaryDirectory() as tmp:
         rss = []
         for k in range(shards):  # one rendering process, shard after shard, as a worker runs them
-            runner.run_shard(config, k, Path(tmp))
+            run_shard(config, k, Path(tmp))
             rss.append(_rss_mb())
-        runner.close_planner()
+        close_planner()
     half = len(rss) // 2
     print(f"resident memory after each of {shards} shards (MB): {', '.join(f'{r:.0f}' for r in rss)}; "
           f"peak of the first half {max(rss[:half]):.0f}, of the second {max(rss[half:]):.0f} MB")
@@ -112,8 +115,8 @@ def memory(shards: int) -> None:
     from datagen.world.sim import Sim
 
     config = RolloutConfig(task="vln", width=640, height=480)
-    ctx = SceneContext.build(scenegen.generate(runner.scene_seed(config, 0)))
-    gt, _ = runner.plan_one(config, ctx, 0)
+    ctx = SceneContext.build(scenegen.generate(scene_seed(config, 0)))
+    gt, _ = plan_one(config, ctx, 0)
     nm, pose, poses = ctx.navmap(gt.embodiment.radius), gt.poses[0], []
     actions = [int(Action.TURN_LEFT)] * 499 + [int(Action.STOP)]
     for a in actions:
@@ -123,7 +126,9 @@ def memory(shards: int) -> None:
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     with tempfile.TemporaryDirectory() as tmp:
         sim = Sim(ctx.spec, 640, 480)
-        with ShardWriter(Path(tmp), runner.shard_name(config, 0), {}) as w:
+        header = ShardManifest(str(shard_name(config, 0)), config.config_hash, config.to_dict(), config.task,
+                               config.source, config.split, 0, (0, 1), config.seed, {})
+        with ShardWriter(Path(tmp), shard_name(config, 0), header) as w:
             traj = rollout.render(sim, plan, 90)
             w.add_episode(*rollout.episode_rows(traj))
             w.finish({})

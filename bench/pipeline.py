@@ -29,6 +29,8 @@ import pyarrow.parquet as pq  # noqa: E402
 from datagen import runner  # noqa: E402
 from datagen.config import RolloutConfig  # noqa: E402
 from datagen.episode import SceneContext  # noqa: E402
+from datagen.identity import scene_seed  # noqa: E402
+from datagen.planning import plan_one  # noqa: E402
 from datagen.world import scenegen  # noqa: E402
 from datagen.world.actions import Pose  # noqa: E402
 from datagen.world.sim import Sim  # noqa: E402
@@ -75,10 +77,10 @@ def expert_quality(n: int) -> dict:
     config = RolloutConfig(split="val")
     ctxs, sr, spl, fd, dropped, spl_geo = {}, [], [], [], 0, []
     for i in range(n):
-        seed = runner.scene_seed(config, i)
+        seed = scene_seed(config, i)
         if seed not in ctxs:
             ctxs = {seed: SceneContext.build(scenegen.generate(seed))}
-        plan, why = runner.plan_one(config, ctxs[seed], i, keep_failures=True)
+        plan, why = plan_one(config, ctxs[seed], i, keep_failures=True)
         if plan is None:
             dropped += 1
             continue

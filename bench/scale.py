@@ -32,6 +32,7 @@ os.environ.setdefault("LP_NUM_THREADS", "0")
 
 from datagen import recipe, runner  # noqa: E402
 from datagen.config import RolloutConfig  # noqa: E402
+from datagen.executors import usable_cores  # noqa: E402
 
 MANIFEST = Path(__file__).resolve().parents[1] / "manifests" / "uninavid-3.6m.toml"
 
@@ -129,7 +130,7 @@ def main() -> None:
           f"scaling {w2 / w1:.2f} = {w2 / w1 / bare:.2f} of bare")
     r = recipe.load(MANIFEST)
     frames = sum(s.planned_frames for s in recipe.plan(r))
-    cores = runner.usable_cores()
+    cores = usable_cores()
     per_core = p2 / min(2, cores)
     print(f"uninavid-3.6m: {frames:,d} frames at VLN's {per_core:.0f} frames per core-second = "
           f"{frames / per_core / 3600:,.1f} core-hours ({frames / p2 / 3600:,.1f} h on this {cores}-core machine; "

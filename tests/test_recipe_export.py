@@ -7,10 +7,13 @@ import json
 from pathlib import Path
 
 import av
+import cv2
 import numpy as np
 import pytest
 
-from datagen import cli, recipe
+from datagen import cli, policies, recipe
+from datagen.config import RolloutConfig
+from datagen.identity import shard_name
 from datagen.store.reader import open_dataset
 from tests.conftest import rollout
 from tests.helpers import read_all
@@ -60,14 +63,63 @@ def test_bad_recipe_values(tmp_path, capsys):
         assert message in capsys.readouterr().err
 
 
-def test_smoke_recipe_makes_all_four_tasks(tmp_path):
+def _planned_shards(text: str) -> set[str]:
+    """Every shard name `--dry-run` says will run (first .. last of each config)."""
+    out = set()
+    for ln in text.splitlines():
+        if ln.startswith("  ") and "-0000" in ln and ": " in ln:
+            first, _, last = ln.split(": ")[-1].partition(" .. ")
+            out |= {first, last} if last else {first}
+    return out
+
+
+def test_smoke_recipe_runs_what_its_dry_run_prints_with_flags_beside_it(tmp_path, capsys):
+    """All four tasks and DAgger; `--width 64 --height 64` beside the recipe shapes every slice,
+    is printed, recorded and hashed; the shards that land are the ones `--dry-run` named."""
     out = tmp_path / "smoke"
-    assert cli.main(["rollout", "--recipe", str(MANIFESTS / "smoke.toml"), "--task", "all", "--out", str(out),
-                     "--quiet", "--workers", "1"]) == 0
+    flags = ["--recipe", str(MANIFESTS / "smoke.toml"), "--task", "all", "--width", "64", "--height", "64"]
+    assert cli.main(["rollout", *flags, "--dry-run"]) == 0
+    printed = capsys.readouterr().out
+    assert "beside the recipe: width = 64, height = 64" in printed and "width = 64\n" in printed
+    planned = _planned_shards(printed)
+    assert cli.main(["rollout", *flags, "--out", str(out), "--quiet", "--workers", "1"]) == 0
     assert cli.main(["validate", str(out)]) == 0
+    landed = {d.name for d in (out / "shards").iterdir()}
+    assert planned <= landed and {n.rsplit("-", 1)[0] for n in landed} == {n.rsplit("-", 1)[0] for n in planned}
     shards = [json.loads((d / "manifest.json").read_text()) for d in (out / "shards").iterdir()]
     assert {m["task"] for m in shards} == {"vln", "objectnav", "eqa", "follow"}
     assert any(m["source"] == "dagger-r1" for m in shards)
+    assert all(m["config"]["width"] == 64 and m["config"]["episodes_per_scene"] == 4 for m in shards)
+    frame = read_all(out, "frames").column("rgb")[0].as_py()
+    assert cv2.imdecode(np.frombuffer(frame, np.uint8), cv2.IMREAD_COLOR).shape == (64, 64, 3)
+
+
+def test_paper_recipe_dry_run_names_the_configs_every_round_runs(capsys):
+    r = recipe.load(MANIFESTS / "uninavid-3.6m.toml")
+    assert cli.main(["rollout", "--recipe", str(MANIFESTS / "uninavid-3.6m.toml"), "--dry-run"]) == 0
+    printed = capsys.readouterr().out
+    for s in recipe.plan(r):
+        for k, c in enumerate(s.configs, start=1):
+            if s.kind == "dagger":  # what dagger.run_rounds derives for round k with the slice's learner
+                assert c == s.config.dagger_round_config(k, s.config.policy, policies.digest(s.config.policy))
+            assert f"{shard_name(c, 0)}" in printed and f"{shard_name(c, s.shards - 1)}" in printed
+    assert len(_planned_shards(printed)) == 2 * sum(len(s.configs) for s in recipe.plan(r))
+
+
+def test_ground_truth_hashes_did_not_move():
+    """Datasets made before the orchestration rewrite still resume: their slices hash the same."""
+    slices = {(s.task, s.kind): s.config.config_hash for s in recipe.plan(recipe.load(MANIFESTS / "smoke.toml"))}
+    assert slices[("vln", "gt")] == "0dd2daac8dc758d9a14200f43c56da26f61944c2cf44cbf552ee6ac41677b4f8"
+    assert slices[("follow", "gt")] == "4c2c778c339f3f292133695505f208035b2b24d5340c2b37eed54bbf15a5b8b2"
+    assert RolloutConfig().config_hash == "15f9ed5e3852ea7de470e839724422bb32cb35ad64446b1b092dbe6d89368aad"
+
+
+@pytest.mark.parametrize("flag", [["--shards", "3"], ["--episodes-per-shard", "2"], ["--expert", "shortest"],
+                                  ["--lowlevel-share", "0.2"]])
+def test_flags_that_cannot_apply_beside_a_recipe_are_refused(flag, capsys):
+    assert cli.main(["rollout", "--recipe", str(MANIFESTS / "smoke.toml"), "--dry-run", *flag]) == 2
+    err = capsys.readouterr().err
+    assert flag[0] in err and "beside --recipe" in err and err.count("\n") == 1
 
 
 def test_ray_executor_writes_the_local_executors_rows(tmp_path):
