@@ -10,7 +10,6 @@ directory without a manifest is reported as an incomplete shard.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,6 +20,7 @@ import pyarrow.parquet as pq
 
 from datagen.errors import StoreError
 from datagen.store import layout, overlay
+from datagen.store.manifest import DatasetManifest, ShardManifest
 from datagen.store.mcap_reader import check
 from datagen.store.schema import arrow_schema
 from datagen.store.sha import file_sha256
@@ -57,11 +57,14 @@ def validate(root: Path, decode: bool = True) -> Report:
     if not shards_dir.is_dir():
         faults.append(Fault(str(root), "", "no shards/ directory: not a datagen dataset"))
         return report
-    try:
-        top = json.loads(layout.dataset_manifest(root).read_text())
-    except (OSError, ValueError) as e:
-        top = None
-        faults.append(Fault(str(root), layout.DATASET_MANIFEST, f"unreadable dataset manifest ({e.__class__.__name__})"))
+    top = None
+    if not layout.dataset_manifest(root).exists():
+        faults.append(Fault(str(root), layout.DATASET_MANIFEST, "missing: not a finished datagen dataset"))
+    else:
+        try:
+            top = DatasetManifest.load(root)
+        except StoreError as e:
+            faults.append(Fault(str(root), layout.DATASET_MANIFEST, f"unreadable dataset manifest ({e})"))
     for d in sorted(shards_dir.iterdir()):
         if d.name.startswith(layout.TMP_PREFIX):
             continue
@@ -73,13 +76,13 @@ def validate(root: Path, decode: bool = True) -> Report:
             report.frames += counts["frames"]
             report.samples += counts["samples"]
         if top is not None and len(faults) == before:
-            entry = top.get("shards", {}).get(d.name)
+            entry = top.shards.get(d.name)
             if entry is None:
                 faults.append(Fault(d.name, "", "not listed in the dataset manifest"))
             elif entry.get("manifest_sha256") != file_sha256(d / layout.SHARD_MANIFEST):
                 faults.append(Fault(d.name, layout.SHARD_MANIFEST, "sha256 differs from the dataset manifest's record"))
     if top is not None:
-        for name in top.get("shards", {}):
+        for name in top.shards:
             if not (shards_dir / name).is_dir():
                 faults.append(Fault(name, "", "listed in the dataset manifest but missing on disk"))
     return report
@@ -90,19 +93,15 @@ def _shard(d: Path, faults: list[Fault], decode: bool) -> dict | None:
     if not d.is_dir() or layout.ShardName.parse(name) is None:
         faults.append(Fault(name, "", "not a shard directory name"))
         return None
-    try:
-        m = json.loads((d / layout.SHARD_MANIFEST).read_text())
-    except FileNotFoundError:
+    if not (d / layout.SHARD_MANIFEST).exists():
         faults.append(Fault(name, layout.SHARD_MANIFEST, "missing: an incomplete shard (rerun with --resume)"))
         return None
-    except (OSError, ValueError):
-        faults.append(Fault(name, layout.SHARD_MANIFEST, "not valid JSON"))
+    try:
+        m = ShardManifest.load(d)
+    except StoreError as e:
+        faults.append(Fault(name, layout.SHARD_MANIFEST, str(e).split(": ", 1)[-1]))
         return None
-    if m.get("schema_version") != layout.SCHEMA_VERSION:
-        faults.append(Fault(name, layout.SHARD_MANIFEST, f"schema version {m.get('schema_version')!r}, "
-                                                          f"expected {layout.SCHEMA_VERSION}"))
-        return None
-    files = m.get("files", {})
+    files = m.files
     intact = True
     for fname, info in files.items():
         path = d / fname
@@ -150,7 +149,7 @@ def _shard(d: Path, faults: list[Fault], decode: bool) -> dict | None:
                     faults.append(Fault(name, fname, f"{counts.get('/camera/rgb', 0)} images for {frames} frames"))
             except StoreError as e:
                 faults.append(Fault(name, fname, str(e).split(": ", 1)[-1]))
-    c = m.get("counts", {})
+    c = m.counts
     return {"episodes": c.get("episodes", 0), "frames": c.get("frames", 0), "samples": c.get("samples", 0)}
 
 
