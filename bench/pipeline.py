@@ -51,7 +51,7 @@ def bare_render_seconds(root: Path, config: RolloutConfig) -> tuple[float, int]:
             if ep["scene_seed"] != current:
                 if sim:
                     sim.close()
-                spec = scenegen.generate(ep["scene_seed"], max_radius=max(0.3, config.radius_m[1]))
+                spec = scenegen.generate(ep["scene_seed"], max_radius=scenegen.radius_for(config.radius_m[1]))
                 sim, current = Sim(spec, config.width, config.height, config.hfov_deg), ep["scene_seed"]
             t = time.perf_counter()
             for pose in by_episode[ep["episode_id"]]:

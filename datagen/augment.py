@@ -20,7 +20,7 @@ from datagen.errors import ConfigError
 from datagen.language import lowlevel, slots
 from datagen.identity import lowlevel_rng
 from datagen.rng import make_rng
-from datagen.store import overlay
+from datagen.store import layout, overlay
 from datagen.store.manifest import finished_shards
 from datagen.tasks import get_task
 
@@ -38,7 +38,8 @@ def variants(root: Path, k: int = 3, backend: str = "lexicon", seed: int = 0, ll
     rejected = Counter()
     for shard, m in finished_shards(root):
         task = get_task(m.task)
-        rows = [r for r in pq.read_table(shard / "instructions.parquet").to_pylist() if r["source"] == "generated"]
+        texts = pq.read_table(shard / layout.table_file("instructions")).to_pylist()
+        rows = [r for r in texts if r["source"] == "generated"]
         firsts = {}
         for r in rows:  # the episode's own instruction: its first generated one
             firsts.setdefault(r["episode_id"], r)
@@ -106,12 +107,14 @@ def lowlevel_overlays(root: Path, share: float = lowlevel.PAPER_SHARE, progress=
     for shard, m in finished_shards(root):
         if not get_task(m.task).makes_lowlevel or m.dagger:
             continue
-        kinds = set(pq.read_table(shard / "samples.parquet", columns=["kind"]).column("kind").to_pylist())
+        kinds = set(pq.read_table(shard / layout.table_file("samples"), columns=["kind"]).column("kind").to_pylist())
         if "lowlevel" in kinds:
             counts["shards_with_lowlevel_already"] += 1
             continue
-        episodes = pq.read_table(shard / "episodes.parquet", columns=["episode_id", "episode_index"]).to_pylist()
-        frames = pq.read_table(shard / "frames.parquet", columns=["episode_id", "step", "action"]).to_pydict()
+        episodes = pq.read_table(shard / layout.table_file("episodes"),
+                                 columns=["episode_id", "episode_index"]).to_pylist()
+        frames = pq.read_table(shard / layout.table_file("frames"), columns=["episode_id", "step", "action"]
+                               ).to_pydict()
         actions: dict[str, list[int]] = {}
         for eid, a in zip(frames["episode_id"], frames["action"]):
             actions.setdefault(eid, []).append(a)

@@ -23,7 +23,7 @@ def scene_seed(config: RolloutConfig, index: int) -> int:
 
 def scene_radius(config: RolloutConfig) -> float:
     """The robot radius a config's scenes are generated for (doorways wide enough for it)."""
-    return max(0.3, config.radius_m[1])
+    return scenegen.radius_for(config.radius_m[1])
 
 
 def shard_episodes(config: RolloutConfig, shard: int) -> range:

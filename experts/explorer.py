@@ -80,7 +80,7 @@ class FrontierExplorer:
                 best, best_cost = self.navmap.frame.to_world(int(cells[m, 0]), int(cells[m, 1])), cost
         return best
 
-    def plan(self, start: Pose, max_steps: int = 500):
+    def plan(self, start: Pose, max_steps: int):
         """(actions, poses before each action, stopped, target object id or None, steps exploring)."""
         actions, poses = [], []
         pose, goal, since, target = start, None, 0, None
@@ -124,7 +124,7 @@ class FrontierExplorer:
         return int(self.follower.act(field, pose, stop_radius_m=-1.0))
 
 
-def shortest_to_instance(navmap: NavMap, instances: list, start: Pose, max_steps: int = 500):
+def shortest_to_instance(navmap: NavMap, instances: list, start: Pose, max_steps: int):
     """The comparison expert: straight to the nearest instance, face it, STOP."""
     follower = GeodesicFollower(navmap)
     region = np.zeros(navmap.frame.shape, bool)

@@ -150,7 +150,7 @@ class RouteFollower:
         action = self.follower.act(self.fields[leg], pose, stop_radius_m=-1.0)
         return action, leg
 
-    def plan(self, start: Pose, max_steps: int = 500) -> tuple[list[int], list[Pose], list[int], bool]:
+    def plan(self, start: Pose, max_steps: int) -> tuple[list[int], list[Pose], list[int], bool]:
         """(actions, poses before each action, leg index at each step, stopped)."""
         actions, poses, legs = [], [], []
         pose, leg = start, 0

@@ -9,8 +9,6 @@ from datagen.errors import ConfigError
 from datagen.world import annotation, preview, scenegen
 from datagen.world.embodiment import check_resolution
 
-SCENE_MIN_RADIUS_M = 0.3  # doorways are cut for at least this robot
-
 
 def add(sub) -> None:
     p = sub.add_parser("scenes", help="generate (or load) a scene and write its MJCF, a map and views",
@@ -21,7 +19,8 @@ def add(sub) -> None:
     p.add_argument("--views", type=nonneg_int, default=4, help="number of rendered views, one per room (default 4)")
     p.add_argument("--width", type=pos_int, default=640, help="view width in pixels (default 640)")
     p.add_argument("--height", type=pos_int, default=480, help="view height in pixels (default 480)")
-    p.add_argument("--radius", type=float, default=0.3, help="robot radius for the navigable area (m)")
+    p.add_argument("--radius", type=float, default=scenegen.MIN_DOOR_RADIUS_M,
+                   help=f"robot radius for the navigable area (m, default {scenegen.MIN_DOOR_RADIUS_M})")
     p.add_argument("--scene", type=Path, help="a user MJCF file instead of a generated scene (needs --annotation)")
     p.add_argument("--annotation", type=Path, help="JSON annotation of --scene (rooms, objects)")
     p.set_defaults(run=run)
@@ -34,7 +33,7 @@ def run(args) -> int:
             raise ConfigError("--scene and --annotation go together: a user MJCF needs its JSON annotation")
         spec = annotation.load(args.scene, args.annotation)
     else:
-        spec = scenegen.generate(args.seed, max_radius=max(args.radius, SCENE_MIN_RADIUS_M))
+        spec = scenegen.generate(args.seed, max_radius=scenegen.radius_for(args.radius))
     writable_dir(args.out)
     paths = preview.write_preview(spec, args.out, radius=args.radius, views=args.views, width=args.width,
                                   height=args.height)

@@ -20,7 +20,6 @@ from datagen.tasks import TASKS
 from datagen.world import markup, scenegen
 from datagen.world.embodiment import RADIUS_M
 
-SCENE_MIN_RADIUS_M = 0.3  # as the rollout generated them (identity.scene_radius)
 
 
 def export_mcap(root: Path, out: Path, episodes: list[str] | None = None) -> list[Path]:
@@ -53,7 +52,7 @@ def export_mcap(root: Path, out: Path, episodes: list[str] | None = None) -> lis
                 if seed is None:
                     raise StoreError(f"{ep['episode_id']} ran in a user scene; MCAP export needs generated scenes")
                 if seed not in spec_cache:
-                    spec = scenegen.generate(seed, max_radius=max(SCENE_MIN_RADIUS_M, radius))
+                    spec = scenegen.generate(seed, max_radius=scenegen.radius_for(radius))
                     spec_cache = {seed: (markup.scene_entities(spec), occupancy_of(spec))}
                 entities, occ = spec_cache[seed]
                 lab = labels.get(ep["episode_id"], {})

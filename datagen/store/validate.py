@@ -175,7 +175,7 @@ def _overlays(d: Path, tables: dict, faults: list[Fault]) -> None:
         for r in samples.to_pylist() if samples is not None else []:
             n = lengths.get(r["episode_id"])
             if n is None or not 0 <= r["start_step"] <= r["step"] < n:
-                faults.append(Fault(d.name, f"overlays/{p.name}/samples.parquet",
+                faults.append(Fault(d.name, f"{layout.OVERLAYS_DIR}/{p.name}/{layout.table_file('samples')}",
                                     f"sample {r['sample_id']} points at frames the shard does not have"))
                 break
 
@@ -184,7 +184,7 @@ def _contents(name: str, tables: dict, faults: list[Fault], decode: bool) -> Non
     episodes = tables["episodes"].read(columns=["episode_id", "num_frames"]).to_pylist()
     frames = tables["frames"]
     if frames.metadata.num_row_groups != len(episodes):
-        faults.append(Fault(name, "frames.parquet", f"{frames.metadata.num_row_groups} row groups for "
+        faults.append(Fault(name, layout.table_file("frames"), f"{frames.metadata.num_row_groups} row groups for "
                                                      f"{len(episodes)} episodes"))
         return
     num_frames = {}
@@ -192,25 +192,25 @@ def _contents(name: str, tables: dict, faults: list[Fault], decode: bool) -> Non
         group = frames.read_row_group(k, columns=["episode_id", "step"] + (["rgb"] if decode else []))
         ids = set(group.column("episode_id").to_pylist())
         if ids != {ep["episode_id"]} or group.column("step").to_pylist() != list(range(ep["num_frames"])):
-            faults.append(Fault(name, "frames.parquet", f"row group {k} does not hold frames 0..{ep['num_frames'] - 1} "
+            faults.append(Fault(name, layout.table_file("frames"), f"row group {k} does not hold frames 0..{ep['num_frames'] - 1} "
                                                          f"of {ep['episode_id']}"))
             continue
         num_frames[ep["episode_id"]] = ep["num_frames"]
         if decode:
             for step, blob in enumerate(group.column("rgb")):
                 if cv2.imdecode(np.frombuffer(blob.as_py(), np.uint8), cv2.IMREAD_COLOR) is None:
-                    faults.append(Fault(name, "frames.parquet", f"{ep['episode_id']} step {step}: JPEG does not decode"))
+                    faults.append(Fault(name, layout.table_file("frames"), f"{ep['episode_id']} step {step}: JPEG does not decode"))
                     break
     samples = tables["samples"].read(columns=["sample_id", "episode_id", "start_step", "step"]).to_pylist()
     seen = set()
     for s in samples:
         n = num_frames.get(s["episode_id"])
         if s["sample_id"] in seen:
-            faults.append(Fault(name, "samples.parquet", f"duplicate sample id {s['sample_id']}"))
+            faults.append(Fault(name, layout.table_file("samples"), f"duplicate sample id {s['sample_id']}"))
         seen.add(s["sample_id"])
         if n is None:
-            faults.append(Fault(name, "samples.parquet", f"{s['sample_id']} points at episode {s['episode_id']}, "
+            faults.append(Fault(name, layout.table_file("samples"), f"{s['sample_id']} points at episode {s['episode_id']}, "
                                                           "which has no frames here"))
         elif not 0 <= s["start_step"] <= s["step"] < n:
-            faults.append(Fault(name, "samples.parquet", f"{s['sample_id']} points at frames {s['start_step']}.."
+            faults.append(Fault(name, layout.table_file("samples"), f"{s['sample_id']} points at frames {s['start_step']}.."
                                                           f"{s['step']} of an episode of {n}"))

@@ -65,7 +65,15 @@ def split_seed(split: str, index: int) -> int:
     return lo + index % (hi - lo)
 
 
-def generate(seed: int, max_radius: float = 0.3, n_rooms: int | None = None) -> SceneSpec:
+MIN_DOOR_RADIUS_M = 0.3  # doorways are cut for at least this robot, whatever the run's radius
+
+
+def radius_for(top_radius: float) -> float:
+    """The robot radius a scene is generated for when the largest robot is `top_radius`."""
+    return max(MIN_DOOR_RADIUS_M, top_radius)
+
+
+def generate(seed: int, max_radius: float = MIN_DOOR_RADIUS_M, n_rooms: int | None = None) -> SceneSpec:
     """The apartment of `seed`. Doorways are at least 2 * max_radius + 0.25 m wide."""
     if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or not 0 <= int(seed) <= MAX_SEED:
         raise ConfigError(f"scene seed must be an integer in [0, {MAX_SEED}], got {seed!r}")
