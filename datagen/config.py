@@ -24,6 +24,8 @@ from datagen.world.embodiment import CAMERA_HEIGHT_M, HFOV_DEG, IMAGE_SIZE, RADI
 
 MAX_STEPS = 500  # the paper's and VLN-CE's episode limit
 _DAGGER_FIELDS = ("policy", "policy_digest", "dagger_round", "beta_p", "policy_timeout_s")
+# fields added later: left out of the hash at their default, so older datasets keep their names
+_LATER_FIELDS = {"scene_part": (0, 1)}
 # what a user may set beside a recipe: the fields that shape the data (the rest a recipe decides)
 DATA_FLAGS = ("width", "height", "seed", "split", "hfov_deg", "camera_height_m", "radius_m", "episodes_per_scene",
               "max_steps", "jpeg_quality", "mcap")
@@ -53,6 +55,9 @@ class RolloutConfig:
     dagger_round: int = 0
     beta_p: float = 0.75  # the expert acts with probability beta = beta_p ** round
     policy_timeout_s: float = 10.0
+    # the slice's own world: scenes come from part k of n equal parts of the split's seed range
+    # (a recipe gives each slice and DAgger round a part of its own); its episodes draw their own streams
+    scene_part: tuple[int, int] = (0, 1)
 
     def __post_init__(self):
         task = get_task(self.task)
@@ -85,6 +90,9 @@ class RolloutConfig:
                 raise ConfigError(f"--policy-timeout must be 0-600 s, got {self.policy_timeout_s}")
         if not (isinstance(self.lowlevel_share, (int, float)) and 0.0 <= self.lowlevel_share <= 1.0):
             raise ConfigError(f"--lowlevel-share must be within 0-1, got {self.lowlevel_share!r}")
+        k, n = self.scene_part
+        if not (isinstance(k, int) and isinstance(n, int) and 0 <= k < n <= 4096):
+            raise ConfigError(f"scene_part must be (k, n) with 0 <= k < n <= 4096, got {self.scene_part!r}")
         if not 1 <= self.jpeg_quality <= 100:
             raise ConfigError(f"jpeg quality must be 1-100, got {self.jpeg_quality}")
 
@@ -93,8 +101,13 @@ class RolloutConfig:
         return dataclasses.replace(self, **changes)
 
     def dagger_round_config(self, k: int, policy: str, policy_digest: str) -> "RolloutConfig":
-        """Round k of DAgger over this slice: its own source, round and learner."""
-        return self.replace(source=f"dagger-r{k}", dagger_round=k, policy=policy, policy_digest=policy_digest)
+        """Round k of DAgger over this slice: its own source, round and learner, and where the
+        slice has a part of the world, the part after the previous round's."""
+        part, n = self.scene_part
+        if n > 1:
+            part = part - max(self.dagger_round - 1, 0) + k - 1
+        return self.replace(source=f"dagger-r{k}", dagger_round=k, policy=policy, policy_digest=policy_digest,
+                            scene_part=(part, n))
 
     @property
     def beta(self) -> float:
@@ -110,9 +123,8 @@ class RolloutConfig:
         if not self.policy:  # ground truth: DAgger's settings do not touch the data (hashes stay as they were)
             for k in _DAGGER_FIELDS:
                 d.pop(k)
+        for k, default in _LATER_FIELDS.items():
+            if getattr(self, k) == default:
+                d.pop(k)
         canon = json.dumps(d, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(canon.encode()).hexdigest()
-
-    def changed_fields(self, other: "RolloutConfig") -> list[str]:
-        """The fields in which `other` differs from this config."""
-        return [f.name for f in dataclasses.fields(self) if getattr(self, f.name) != getattr(other, f.name)]

@@ -2,10 +2,14 @@
 
 Shard k holds episodes [k * E, (k + 1) * E) in index order; episode i draws its randomness
 from (seed, task, split, i) and its scene from (seed, split, i // episodes_per_scene), so the
-shard layout and the worker count change how work is grouped, never what is made.
+shard layout and the worker count change how work is grouped, never what is made. A slice
+of a recipe draws its scenes from a part of the split's seed range of its own, so no two
+slices share a scene, and its episodes from streams of their own.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -15,10 +19,31 @@ from datagen.store import layout
 from datagen.world import scenegen
 
 
-def scene_seed(config: RolloutConfig, index: int) -> int:
+def scene_range(config: RolloutConfig) -> tuple[int, int]:
+    """The scene seeds a config draws from: its part of its split's range."""
     lo, hi = scenegen.SPLITS[config.split]
+    k, n = config.scene_part
+    return lo + (hi - lo) * k // n, lo + (hi - lo) * (k + 1) // n
+
+
+def scene_seed(config: RolloutConfig, index: int) -> int:
+    lo, hi = scene_range(config)
     scene_index = index // config.episodes_per_scene
-    return lo + key_entropy("scene-pick", config.seed, config.split, scene_index) % (hi - lo)
+    if config.scene_part == (0, 1):  # the whole split: hashed picks, as datasets made before parts have them
+        return lo + key_entropy("scene-pick", config.seed, config.split, scene_index) % (hi - lo)
+    # a part of its own: a seeded permutation of the part, so no scene repeats before the part runs out
+    m = hi - lo
+    a = key_entropy("scene-perm", config.seed, config.split, *config.scene_part) % m
+    while math.gcd(a, m) != 1:
+        a = (a + 1) % m
+    b = key_entropy("scene-offset", config.seed, config.split, *config.scene_part) % m
+    return lo + (a * scene_index + b) % m
+
+
+def scene_seeds(config: RolloutConfig, episodes: int) -> set[int]:
+    """The distinct scenes episodes 0..episodes-1 of a config run in."""
+    per = config.episodes_per_scene
+    return {scene_seed(config, i * per) for i in range(-(-episodes // per))}
 
 
 def scene_radius(config: RolloutConfig) -> float:
@@ -40,8 +65,10 @@ def episode_id(config: RolloutConfig, index: int) -> str:
 
 
 def episode_rng(config: RolloutConfig, index: int, attempt: int) -> np.random.Generator:
-    """The randomness of planning episode `index` (attempt k after k failed samplings)."""
-    return make_rng(config.seed, config.task, config.split, index, attempt)
+    """The randomness of planning episode `index` (attempt k after k failed samplings); a
+    slice with a part of the world of its own draws its own streams too."""
+    part = () if config.scene_part == (0, 1) else ("part", *config.scene_part)
+    return make_rng(config.seed, config.task, config.split, index, attempt, *part)
 
 
 def lowlevel_rng(seed: int, split: str, index: int) -> np.random.Generator:

@@ -20,9 +20,10 @@ from pathlib import Path
 from datagen import policies
 from datagen.config import DATA_FLAGS, RolloutConfig
 from datagen.errors import ConfigError
-from datagen.identity import shard_name
+from datagen.identity import scene_seeds, shard_name
 from datagen.tasks import get_task, names
 
+WORLD_PARTS = 64  # a recipe's slices draw their scenes from this many disjoint parts of a split
 _CONFIG_TYPES = {f.name: f.type for f in dataclasses.fields(RolloutConfig) if f.name in DATA_FLAGS}
 
 
@@ -38,6 +39,7 @@ class Recipe:
     dagger_eval_episodes: int = 50
     frames_per_core_second: float = 150.0
     bytes_per_frame: float = 9800.0
+    shared_scenes: bool = False  # true: every slice draws from the whole split (slices may share scenes)
 
     def overridden(self, settings: dict) -> "Recipe":
         """This recipe with some data settings replaced (flags given beside --recipe)."""
@@ -173,15 +175,21 @@ def plan(recipe: Recipe, tasks=None, scale: float = 1.0, policy: str | None = No
         raise ConfigError(f"unknown task(s) {sorted(unknown)}; use all or one of {', '.join(names())}")
     learner = policy or recipe.dagger_policy
     out = []
-    for task in tasks:
+    part = 0  # each slice (each DAgger round) gets a part of the world of its own, whichever tasks run
+    for task in names():
         for spec in get_task(task).slices(_keys_of(recipe, task)):
             if spec.nav_samples <= 0:
                 continue
             dagger = spec.kind == "dagger"
+            first_part, part = part, part + (recipe.dagger_rounds if dagger else 1)
+            if task not in tasks:
+                continue
             rounds = recipe.dagger_rounds if dagger else 1
             episodes = math.ceil(spec.nav_samples * scale / spec.mean_frames / rounds)
             shards, per = _cut(episodes, recipe.episodes_per_shard)
             extra = dict(spec.overrides)
+            if not recipe.shared_scenes:
+                extra["scene_part"] = (first_part, WORLD_PARTS)
             if dagger:
                 extra |= {"policy": learner, "policy_digest": policies.digest(learner), "dagger_round": 1,
                           "beta_p": recipe.dagger_beta_p, "source": "dagger-r1"}
@@ -190,6 +198,9 @@ def plan(recipe: Recipe, tasks=None, scale: float = 1.0, policy: str | None = No
             frames = round(total_eps * spec.mean_frames)
             out.append(Slice(task, spec.kind, config, shards, rounds, round(spec.target_samples * scale),
                              round(frames + total_eps * spec.extra_per_episode), frames))
+    if part > WORLD_PARTS and not recipe.shared_scenes:
+        raise ConfigError(f"a recipe of {part} slices and DAgger rounds cannot give each its own part of the "
+                          f"{WORLD_PARTS} parts of a split's scenes; set shared_scenes = true")
     return out
 
 
@@ -217,11 +228,18 @@ def describe(recipe: Recipe, slices: list[Slice], scale: float) -> str:
     frames = sum(s.planned_frames for s in slices)
     lines.append(f"{'total':10s} {'':8s} {target:>10,d} {planned:>10,d} "
                  f"{(planned - target) / max(target, 1):>+7.1%} {sum(s.episodes for s in slices):>9,d}")
-    lines += ["", "what runs (config hash: shards):"]
+    lines += ["", "what runs (config hash, distinct scenes: shards):"]
+    seen: dict[int, int] = {}
     for s in slices:
         for c in s.configs:
+            scenes = scene_seeds(c, s.shards * c.episodes_per_shard)
+            for seed in scenes:
+                seen[seed] = seen.get(seed, 0) + 1
             first, last = shard_name(c, 0), shard_name(c, s.shards - 1)
-            lines.append(f"  {s.task} {c.source}: {c.config_hash[:8]}: {first}" + (f" .. {last}" if s.shards > 1 else ""))
+            lines.append(f"  {s.task} {c.source}: {c.config_hash[:8]}, {len(scenes):,d} scenes: {first}"
+                         + (f" .. {last}" if s.shards > 1 else ""))
+    shared = sum(1 for n in seen.values() if n > 1)
+    lines.append(f"  {len(seen):,d} distinct scenes in all; {shared:,d} shared between slices")
     gb = frames * recipe.bytes_per_frame / 1e9
     hours = frames / recipe.frames_per_core_second / 3600
     lines += ["", f"estimate: {frames:,d} frames rendered and stored, {gb:,.1f} GB, {hours:,.1f} core-hours "

@@ -13,7 +13,7 @@ import pytest
 
 from datagen import cli, policies, recipe
 from datagen.config import RolloutConfig
-from datagen.identity import shard_name
+from datagen.identity import scene_seed, shard_name
 from datagen.store.reader import open_dataset
 from tests.conftest import rollout
 from tests.helpers import read_all
@@ -90,6 +90,11 @@ def test_smoke_recipe_runs_what_its_dry_run_prints_with_flags_beside_it(tmp_path
     assert {m["task"] for m in shards} == {"vln", "objectnav", "eqa", "follow"}
     assert any(m["source"] == "dagger-r1" for m in shards)
     assert all(m["config"]["width"] == 64 and m["config"]["episodes_per_scene"] == 4 for m in shards)
+    episodes = read_all(out, "episodes").to_pylist()
+    worlds: dict[int, set] = {}
+    for e in episodes:
+        worlds.setdefault(e["scene_seed"], set()).add((e["task"], e["source"]))
+    assert all(len(v) == 1 for v in worlds.values())  # no two slices share a scene
     frame = read_all(out, "frames").column("rgb")[0].as_py()
     assert cv2.imdecode(np.frombuffer(frame, np.uint8), cv2.IMREAD_COLOR).shape == (64, 64, 3)
 
@@ -106,12 +111,27 @@ def test_paper_recipe_dry_run_names_the_configs_every_round_runs(capsys):
     assert len(_planned_shards(printed)) == 2 * sum(len(s.configs) for s in recipe.plan(r))
 
 
-def test_ground_truth_hashes_did_not_move():
-    """Datasets made before the orchestration rewrite still resume: their slices hash the same."""
-    slices = {(s.task, s.kind): s.config.config_hash for s in recipe.plan(recipe.load(MANIFESTS / "smoke.toml"))}
+def test_ground_truth_hashes_did_not_move(tmp_path):
+    """Datasets made before slices had worlds of their own still resume: a plain run and a
+    recipe that shares scenes between slices hash as they did."""
+    path = tmp_path / "shared.toml"
+    path.write_text((MANIFESTS / "smoke.toml").read_text() + "shared_scenes = true\n")
+    slices = {(s.task, s.kind): s.config.config_hash for s in recipe.plan(recipe.load(path))}
     assert slices[("vln", "gt")] == "0dd2daac8dc758d9a14200f43c56da26f61944c2cf44cbf552ee6ac41677b4f8"
     assert slices[("follow", "gt")] == "4c2c778c339f3f292133695505f208035b2b24d5340c2b37eed54bbf15a5b8b2"
     assert RolloutConfig().config_hash == "15f9ed5e3852ea7de470e839724422bb32cb35ad64446b1b092dbe6d89368aad"
+
+
+def test_every_slice_and_round_of_the_paper_recipe_has_scenes_of_its_own(capsys):
+    slices = recipe.plan(recipe.load(MANIFESTS / "uninavid-3.6m.toml"))
+    seen: dict[int, str] = {}
+    for s in slices:
+        for c in s.configs:  # from the config alone, as the runner picks them
+            for seed in {scene_seed(c, i) for i in range(0, s.shards * c.episodes_per_shard, c.episodes_per_scene)}:
+                assert seen.setdefault(seed, c.source + c.task) == c.source + c.task
+    assert len(seen) >= 7000
+    assert cli.main(["rollout", "--recipe", str(MANIFESTS / "uninavid-3.6m.toml"), "--dry-run"]) == 0
+    assert f"{len(seen):,d} distinct scenes in all; 0 shared between slices" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("flag", [["--shards", "3"], ["--episodes-per-shard", "2"], ["--expert", "shortest"],
