@@ -12,6 +12,8 @@ import math
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 
+import numpy as np
+
 from datagen.config import RolloutConfig
 from datagen.episode import EpisodePlan
 from datagen.identity import dagger_rng
@@ -23,6 +25,8 @@ from datagen.store.labels import LABEL_LEN, pad
 from datagen.tasks import get_task
 from datagen.world.actions import Action, step
 from datagen.world.sim import Sim
+
+OFF_ROUTE_M = 1.0  # a visited state this far from the expert's route is off it (the states DAgger is for)
 
 
 class Driver:
@@ -112,12 +116,15 @@ class PolicyDriver(Driver):
         success = stopped and dist <= rel.success_m
         path = sum(math.hypot(b.x - a.x, b.y - a.y) for a, b in zip(poses, poses[1:]))
         oracle = min(rel.goal_distance(p) for p in poses) <= rel.success_m
+        ref_xy = np.array([(p.x, p.y) for p in gt.poses])  # the expert's route, a pose every step
+        off = int(sum(np.hypot(*(ref_xy - (p.x, p.y)).T).min() > OFF_ROUTE_M for p in poses))
         ref = rel.reference_m
         metrics = {"path_length": path, "geodesic_distance": gt.metrics.get("geodesic_distance", 0.0),
                    "reference_path_length": ref, "distance_to_goal": dist,
                    "spl": ref / max(path, ref, 1e-9) if success else 0.0,
                    "oracle_success": bool(oracle), "steps": len(actions), "stopped": bool(stopped), "beta": self.beta,
-                   "learner_steps": actors.count("learner"), "expert_steps": actors.count("expert")}
+                   "learner_steps": actors.count("learner"), "expert_steps": actors.count("expert"),
+                   "off_route_steps": off}
         plan = replace(gt, episode_id=eid, source=self.source, actions=actions, poses=poses, labels=labels,
                        success=bool(success), metrics=metrics, expert=f"dagger-relabel (beta {self.beta:.4g})",
                        instructions=[replace(gt.instruction, instruction_id=gt.instruction.instruction_id.replace(

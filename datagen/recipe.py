@@ -17,10 +17,10 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from datagen import policies
 from datagen.config import DATA_FLAGS, RolloutConfig
 from datagen.errors import ConfigError
 from datagen.identity import scene_seeds, shard_name
+from datagen.learner import TRAINED, round_configs
 from datagen.tasks import get_task, names
 
 WORLD_PARTS = 64  # a recipe's slices draw their scenes from this many disjoint parts of a split
@@ -33,7 +33,7 @@ class Recipe:
     settings: dict = field(default_factory=dict)  # the data settings it sets (RolloutConfig fields)
     targets: dict = field(default_factory=dict)  # the tasks' keys it sets
     episodes_per_shard: int = 64
-    dagger_policy: str = "expert"
+    dagger_policy: str = TRAINED  # datagen's baseline trained in the run, or a policy of your own
     dagger_rounds: int = 3
     dagger_beta_p: float = 0.75
     dagger_eval_episodes: int = 50
@@ -63,6 +63,7 @@ class Slice:
     target_samples: int  # the recipe's target for this slice (nav + low-level + answers)
     planned_samples: int
     planned_frames: int
+    train_on: tuple[str, ...] = ()  # DAgger: the ground-truth config hashes its trained learner learns from
 
     @property
     def episodes(self) -> int:
@@ -73,8 +74,7 @@ class Slice:
         """The configs that run: one, or one per DAgger round."""
         if self.kind != "dagger":
             return [self.config]
-        c = self.config
-        return [c.dagger_round_config(k, c.policy, c.policy_digest) for k in range(1, self.rounds + 1)]
+        return [c for c, _ in round_configs(self.config, self.rounds, self.config.policy, list(self.train_on))]
 
 
 def task_keys() -> dict[str, type]:
@@ -174,7 +174,11 @@ def plan(recipe: Recipe, tasks=None, scale: float = 1.0, policy: str | None = No
     if unknown:
         raise ConfigError(f"unknown task(s) {sorted(unknown)}; use all or one of {', '.join(names())}")
     learner = policy or recipe.dagger_policy
-    out = []
+    if learner == "expert":
+        raise ConfigError("a recipe's DAgger slice cannot have the expert as its learner: the expert drives every "
+                          "step, so the slice would repeat the ground truth frame for frame; use "
+                          f"{TRAINED!r} (datagen's baseline, trained in the run) or a policy of your own")
+    out, truth = [], {}
     part = 0  # each slice (each DAgger round) gets a part of the world of its own, whichever tasks run
     for task in names():
         for spec in get_task(task).slices(_keys_of(recipe, task)):
@@ -191,13 +195,18 @@ def plan(recipe: Recipe, tasks=None, scale: float = 1.0, policy: str | None = No
             if not recipe.shared_scenes:
                 extra["scene_part"] = (first_part, WORLD_PARTS)
             if dagger:
-                extra |= {"policy": learner, "policy_digest": policies.digest(learner), "dagger_round": 1,
-                          "beta_p": recipe.dagger_beta_p, "source": "dagger-r1"}
+                extra |= {"policy": learner, "dagger_round": 1, "beta_p": recipe.dagger_beta_p, "source": "dagger-r1"}
             config = base_config(recipe, task, episodes_per_shard=per, **extra)
+            train_on = ()
+            if dagger:
+                train_on = (truth[task],) if task in truth else ()
+                config = round_configs(config, 1, learner, list(train_on))[0][0]
+            else:
+                truth[task] = config.config_hash
             total_eps = shards * per * rounds
             frames = round(total_eps * spec.mean_frames)
             out.append(Slice(task, spec.kind, config, shards, rounds, round(spec.target_samples * scale),
-                             round(frames + total_eps * spec.extra_per_episode), frames))
+                             round(frames + total_eps * spec.extra_per_episode), frames, train_on))
     if part > WORLD_PARTS and not recipe.shared_scenes:
         raise ConfigError(f"a recipe of {part} slices and DAgger rounds cannot give each its own part of the "
                           f"{WORLD_PARTS} parts of a split's scenes; set shared_scenes = true")

@@ -17,7 +17,7 @@ from pathlib import Path
 import cv2
 import mujoco
 
-from datagen import rollout
+from datagen import learner, rollout
 from datagen.config import RolloutConfig
 from datagen.drivers import Driver, ExpertDriver, PolicyDriver
 from datagen.identity import shard_episodes, shard_name
@@ -61,11 +61,13 @@ def drive_episodes(config: RolloutConfig, driver: Driver, episodes: range, plan_
             sim.close()
 
 
-def make_driver(config: RolloutConfig) -> Driver:
-    """The expert for ground truth; for DAgger the learner the config names, at its beta."""
+def make_driver(config: RolloutConfig, root: Path) -> Driver:
+    """The expert for ground truth; for DAgger the learner the config names (a learner
+    trained in the run from its checkpoint under root), at its beta."""
     if not config.policy:
         return ExpertDriver(config)
-    return PolicyDriver(config, load(config.policy, timeout_s=config.policy_timeout_s), config.beta, config.source)
+    policy = load(learner.resolve(config, root), timeout_s=config.policy_timeout_s)
+    return PolicyDriver(config, policy, config.beta, config.source)
 
 
 def run_shard(config: RolloutConfig, shard: int, root: Path, progress=None, plan_inline: bool = False,
@@ -81,7 +83,7 @@ def run_shard(config: RolloutConfig, shard: int, root: Path, progress=None, plan
         dagger={"round": config.dagger_round, "beta": config.beta, "beta_p": config.beta_p, "policy": config.policy,
                 "policy_digest": config.policy_digest} if config.policy else None)
     task = get_task(config.task)
-    with make_driver(config) as driver, ShardWriter(root, shard_name(config, shard), header) as writer:
+    with make_driver(config, root) as driver, ShardWriter(root, shard_name(config, shard), header) as writer:
         dropped = {"expert_failed": 0, "unsampled": 0} | {k: 0 for k in driver.dropped_kinds}
         scenes, failures, markup_of = [], [], {}
         with _mcap(config, writer) as mcap:  # closed before the shard is finished

@@ -5,6 +5,11 @@ from __future__ import annotations
 
 import base64
 import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -23,7 +28,7 @@ from experts.dagger import Relabeler
 from experts.geodesic import RouteFollower, Waypoint
 from datagen.store.layout import sample_id
 from tests.conftest import rollout
-from tests.helpers import LoopbackServer
+from tests.helpers import LoopbackServer, same_data
 
 DAGGER = ["--width", "64", "--height", "48", "--quiet", "--episodes-per-shard", "2", "--eval-episodes", "0",
           "--max-steps", "120"]
@@ -241,3 +246,29 @@ def test_objectnav_dagger_and_eval(tmp_path):
     fresh = ObjectRelabeler(navmap, [o for o in ctx.spec.objects if o.id in goal["instances"]], [], APPROACH_M)
     for f in frames:
         assert labels[sample_id(ep["episode_id"], "nav", 0, f["step"])] == fresh.label((f["x"], f["y"], f["yaw"]), 4)
+
+
+def test_a_killed_training_dagger_run_resumes_to_the_uninterrupted_run(tmp_path):
+    """Round 2's learner is the baseline refit on the ground truth and round 1 only: killed
+    after a round-2 shard and resumed, the run trains the same learners and makes the same data."""
+    gt = tmp_path / "gt"
+    assert rollout(gt, "--shards", "1", "--episodes-per-shard", "3", "--workers", "1") == 0
+    whole, killed = shutil.copytree(gt, tmp_path / "whole"), shutil.copytree(gt, tmp_path / "killed")
+    args = ["dagger", "--policy", "baseline", "--rounds", "2", "--shards", "3", "--workers", "1", *DAGGER]
+    assert cli.main([*args, "--out", str(whole)]) == 0
+    proc = subprocess.Popen([sys.executable, "-m", "datagen.cli", *args, "--out", str(killed)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and proc.poll() is None and not _shards(killed, "dagger-r2"):
+        time.sleep(0.02)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert len(_shards(killed, "dagger-r2")) < 3  # it died inside round 2
+    assert cli.main([*args, "--out", str(killed), "--resume"]) == 0
+    assert {d.name for d in _shards(whole)} == {d.name for d in _shards(killed)}
+    assert same_data(whole, killed)
+    ckpts = sorted((whole / "policies").glob("*.npz"))
+    assert len(ckpts) == 2 and all(np.load(c)["weights"].tobytes() == np.load(killed / "policies" / c.name)["weights"]
+                                   .tobytes() for c in ckpts)
+    rounds = json.loads((whole / "manifest.json").read_text())["dagger"]
+    assert len(rounds[1]["trained_on"]) == 2 and rounds[1]["trained_on"][:1] == rounds[0]["trained_on"]

@@ -11,7 +11,7 @@ import cv2
 import numpy as np
 import pytest
 
-from datagen import cli, policies, recipe
+from datagen import cli, learner, recipe
 from datagen.config import RolloutConfig
 from datagen.identity import scene_seed, shard_name
 from datagen.store.reader import open_dataset
@@ -103,10 +103,13 @@ def test_paper_recipe_dry_run_names_the_configs_every_round_runs(capsys):
     r = recipe.load(MANIFESTS / "uninavid-3.6m.toml")
     assert cli.main(["rollout", "--recipe", str(MANIFESTS / "uninavid-3.6m.toml"), "--dry-run"]) == 0
     printed = capsys.readouterr().out
+    truth = {s.task: s.config.config_hash for s in recipe.plan(r) if s.kind == "gt"}
     for s in recipe.plan(r):
         for k, c in enumerate(s.configs, start=1):
-            if s.kind == "dagger":  # what dagger.run_rounds derives for round k with the slice's learner
-                assert c == s.config.dagger_round_config(k, s.config.policy, policies.digest(s.config.policy))
+            if s.kind == "dagger":  # a learner identified by what it is trained on: the truth and rounds before
+                before = [truth[s.task]] + [x.config_hash for x in s.configs[:k - 1]]
+                assert c.policy == learner.TRAINED and c.policy_digest == learner.identity(s.task, before)
+                assert c.dagger_round == k and c.scene_part[0] == s.config.scene_part[0] + k - 1
             assert f"{shard_name(c, 0)}" in printed and f"{shard_name(c, s.shards - 1)}" in printed
     assert len(_planned_shards(printed)) == 2 * sum(len(s.configs) for s in recipe.plan(r))
 

@@ -15,7 +15,8 @@ from datagen.policies.baseline import train
 from datagen.tasks import get_task
 
 _POLICY_HELP = ("http://host:port/... (a policy server, docs/policy-server.md), package.module:factory "
-                "(an in-process policy), a baseline checkpoint .npz, or expert")
+                "(an in-process policy), a baseline checkpoint .npz, expert, or (dagger) baseline: datagen's "
+                "baseline trained in the run on the task's ground truth under --out")
 
 
 def _policy_args(p, split_default: str) -> None:
@@ -45,7 +46,9 @@ def add_dagger(sub) -> None:
                    help=f"episodes in each shard (default {DEFAULTS['episodes_per_shard']})")
     p.add_argument("--beta-p", type=unit_float, default=DEFAULTS["beta_p"],
                    help=f"beta = p ** round (default {DEFAULTS['beta_p']})")
-    p.add_argument("--train-baseline", action="store_true", help="refit the baseline between rounds on all data so far")
+    p.add_argument("--train-baseline", action="store_true",
+                   help="from round 2 on, the learner is datagen's baseline refit on the task's ground truth under "
+                        "--out and the rounds before (--policy baseline does so from round 1)")
     p.add_argument("--eval-episodes", type=nonneg_int, default=10, help="val episodes scored after each round (0: none)")
     p.add_argument("--out", type=Path, default=Path("data"), help="dataset root (default ./data)")
     p.add_argument("--workers", type=pos_int, default=1, help="worker processes (default 1: a GPU policy server "

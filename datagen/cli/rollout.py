@@ -97,7 +97,8 @@ def _run_recipe(args) -> int:
         if s.kind == "dagger":
             dagger.run_rounds(s.config, s.config.policy, args.out, s.rounds, s.shards, workers,
                               eval_episodes=r.dagger_eval_episodes, resume=args.resume, progress=not args.quiet,
-                              command=command_line(), executor=args.executor, address=args.address)
+                              command=command_line(), executor=args.executor, address=args.address,
+                              train_on=list(s.train_on))
         else:
             report = runner.run(s.config, s.shards, args.out, workers=workers, resume=args.resume,
                                 progress_bar=not args.quiet, command=command_line(), executor=args.executor,

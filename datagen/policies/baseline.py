@@ -23,6 +23,7 @@ from datagen.store.reader import open_dataset
 PIXELS = (8, 8)
 WORD_BUCKETS = 256
 RIDGE = 1.0
+ACCURACY_SAMPLES = 20_000  # train accuracy is measured on the first this many samples
 FORMAT = "datagen-baseline/1"
 
 
@@ -73,29 +74,48 @@ class BaselinePolicy(Policy):
         return cls(weights, meta)
 
 
-def train(roots: list[Path], task: str | None = "vln", progress: bool = False) -> BaselinePolicy:
-    """Fit on every nav sample of the datasets under `roots`."""
-    xs, ys, episodes = [], [], 0
-    datasets = [open_dataset(r) for r in roots]
-    total = sum(d.num_episodes for d in datasets)
+def fit(episodes, total: int | None = None, progress: bool = False, meta: dict | None = None) -> BaselinePolicy:
+    """Fit on the nav samples of `episodes` (reader Episodes), one episode in memory at a time:
+    the normal equations are summed as it goes (X'X and X'Y: 453 x 453 and 453 x 16), so
+    memory does not grow with the data. Train accuracy is measured on the first samples."""
+    dim = PIXELS[0] * PIXELS[1] * 3 + WORD_BUCKETS + 4 + 1
+    xtx, xty = np.zeros((dim, dim)), np.zeros((dim, 16))
+    kept_x, kept_y, samples, n_episodes = [], [], 0, 0
     with tqdm(total=total, unit="ep", desc="features", disable=not progress) as bar:
-        for ds in datasets:
-            for ep in ds.episodes(task=task, kinds=("nav",)):
-                prev = 0
-                for s in sorted(ep.samples, key=lambda s: s.step):
-                    xs.append(features(ep.frames[s.step], s.instruction, prev))
-                    y = np.zeros(16, np.float32)
-                    y[np.arange(4) * 4 + np.asarray(s.actions)] = 1.0
-                    ys.append(y)
-                    prev = int(s.actions[0])
-                episodes += 1
-                bar.update(1)
-    if not xs:
-        raise StoreError(f"no {task or ''} nav samples under {', '.join(map(str, roots))} to train on; "
-                         "make some with `datagen rollout`")
-    x, y = np.stack(xs).astype(np.float64), np.stack(ys).astype(np.float64)
-    weights = np.linalg.solve(x.T @ x + RIDGE * np.eye(x.shape[1]), x.T @ y).astype(np.float32)
+        for ep in episodes:
+            prev, xs, ys = 0, [], []
+            for s in sorted(ep.samples, key=lambda s: s.step):
+                xs.append(features(ep.frames[s.step], s.instruction, prev))
+                y = np.zeros(16, np.float32)
+                y[np.arange(4) * 4 + np.asarray(s.actions)] = 1.0
+                ys.append(y)
+                prev = int(s.actions[0])
+            if xs:
+                x, y = np.stack(xs).astype(np.float64), np.stack(ys).astype(np.float64)
+                xtx += x.T @ x
+                xty += x.T @ y
+                if samples < ACCURACY_SAMPLES:
+                    kept_x.append(x[:ACCURACY_SAMPLES - samples])
+                    kept_y.append(y[:ACCURACY_SAMPLES - samples])
+                samples += len(xs)
+            n_episodes += 1
+            bar.update(1)
+    if not samples:
+        raise StoreError("no nav samples to train the baseline on; make some with `datagen rollout`")
+    weights = np.linalg.solve(xtx + RIDGE * np.eye(dim), xty).astype(np.float32)
+    x, y = np.concatenate(kept_x), np.concatenate(kept_y)
     train_acc = float((((x @ weights).reshape(-1, 4, 4).argmax(2)) == y.reshape(-1, 4, 4).argmax(2))[:, 0].mean())
-    meta = {"format": FORMAT, "samples": len(xs), "episodes": episodes, "task": task,
-            "first_action_train_accuracy": round(train_acc, 4), "roots": [str(r) for r in roots]}
-    return BaselinePolicy(weights, meta)
+    return BaselinePolicy(weights, {"format": FORMAT, "samples": samples, "episodes": n_episodes,
+                                    "first_action_train_accuracy": round(train_acc, 4), **(meta or {})})
+
+
+def train(roots: list[Path], task: str | None = "vln", progress: bool = False) -> BaselinePolicy:
+    """Fit on every nav sample of `task` in the datasets under `roots`."""
+    datasets = [open_dataset(r) for r in roots]
+    episodes = (ep for ds in datasets for ep in ds.episodes(task=task, kinds=("nav",)))
+    try:
+        return fit(episodes, sum(d.num_episodes for d in datasets), progress,
+                   {"task": task, "roots": [str(r) for r in roots]})
+    except StoreError:
+        raise StoreError(f"no {task or ''} nav samples under {', '.join(map(str, roots))} to train on; "
+                         "make some with `datagen rollout`") from None

@@ -112,6 +112,11 @@ class Dataset:
         """The episodes of one shard (exports work shard by shard)."""
         return self._shard_episodes(shard, kinds, instructions)
 
+    def shard_metrics(self, shard: Shard) -> list[dict]:
+        """Each episode's metrics (the task's figures: steps, SPL, who drove, ...) without frames."""
+        col = _read(shard.path / layout.table_file("episodes"), ["metrics"]).column("metrics").to_pylist()
+        return [json.loads(m) for m in col]
+
     def samples(self, **filters) -> Iterator[Sample]:
         for episode in self.episodes(**filters):
             yield from episode.samples
