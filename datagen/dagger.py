@@ -10,15 +10,25 @@ the slice's, derived whole.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
-from datagen import learner, policies, runner
+from datagen import delivery, learner, policies, runner
 from datagen.config import RolloutConfig
 from datagen.errors import ConfigError
 from datagen.evaluate import evaluate, table
 from datagen.store.lock import OutputLock
 from datagen.store.manifest import finished_shards, record_dagger_round
 from datagen.store.reader import open_dataset
+
+
+@dataclass(frozen=True)
+class Target:
+    """What a recipe asks of a DAgger slice: samples over all rounds, and the plan per round."""
+
+    samples: int
+    episodes_per_round: int
+    mean_frames: float
 
 
 def eval_config(config: RolloutConfig) -> RolloutConfig:
@@ -37,10 +47,12 @@ def ground_truth_of(root: Path, config: RolloutConfig) -> list[str]:
 def run_rounds(config: RolloutConfig, policy_spec: str, out: Path, rounds: int = 1, shards: int = 2,
                workers: int = 1, retrain: bool = False, eval_episodes: int = 10, resume: bool = False,
                progress: bool = True, command: str = "", say=print, executor: str = "local",
-               address: str | None = None, train_on: list[str] | None = None) -> list[dict]:
+               address: str | None = None, train_on: list[str] | None = None,
+               target: Target | None = None) -> list[dict]:
     """Rounds 1..R over `config` (task, split, resolution, ... as given; its DAgger fields are
     set per round). A trained learner learns from `train_on` (default: the ground truth of
-    the task under `out`) and the rounds before."""
+    the task under `out`) and the rounds before. Each round makes `shards` shards, or with a
+    `target` (a recipe's) its share of the target's samples, in stages."""
     out = Path(out)
     if rounds < 1:
         raise ConfigError(f"--rounds must be >= 1, got {rounds}")
@@ -54,16 +66,26 @@ def run_rounds(config: RolloutConfig, policy_spec: str, out: Path, rounds: int =
             with OutputLock(out):
                 learner.ensure_trained(out, rc, learns_from)
         spec = learner.resolve(rc, out)
-        report = runner.run(rc, shards, out, workers=workers, resume=resume, progress_bar=progress, command=command,
-                            executor=executor, address=address)
+
+        def run(episodes=None, rc=rc):
+            return runner.run(rc, shards, out, workers=workers, resume=resume,
+                              progress_bar=progress, command=command, executor=executor, address=address,
+                              episodes=episodes)
+
+        if target is None:
+            report = run()
+            made = {"episodes": report.episodes, "frames": report.frames, "dropped": report.dropped}
+        else:
+            got = delivery.make(rc, out, round(target.samples / rounds), target.episodes_per_round, target.mean_frames,
+                                run)
+            made = {"episodes": got.episodes, "samples": got.samples, "target": round(target.samples / rounds)}
         mix = round_mix(out, rc)
-        say(f"round {k}: beta {rc.beta:.3f}, policy {spec}: {report.episodes} episodes, {report.frames} frames; "
+        say(f"round {k}: beta {rc.beta:.3f}, policy {spec}: {made['episodes']} episodes; "
             f"learner took {mix['learner_share']:.0%} of the steps (1 - beta = {1 - rc.beta:.0%}), "
             f"{mix['off_route_share']:.0%} of the states are more than 1 m off the reference route"
-            + (f"; dropped {report.dropped}" if any(report.dropped.values()) else ""))
+            + (f"; dropped {made['dropped']}" if any(made.get("dropped", {}).values()) else ""))
         record = {"round": k, "beta": rc.beta, "policy": spec, "policy_digest": rc.policy_digest,
-                  "config_hash": rc.config_hash, "episodes": report.episodes, "frames": report.frames,
-                  "dropped": report.dropped, **mix}
+                  "config_hash": rc.config_hash, **made, **mix}
         if learns_from:
             record["trained_on"] = learns_from
         if eval_episodes > 0:

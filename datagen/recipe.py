@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from datagen.config import DATA_FLAGS, RolloutConfig
+from datagen.delivery import FIRST_SHARE, first_stage
 from datagen.errors import ConfigError
 from datagen.identity import scene_seeds, shard_name
 from datagen.learner import TRAINED, round_configs
@@ -68,6 +69,11 @@ class Slice:
     @property
     def episodes(self) -> int:
         return self.shards * self.config.episodes_per_shard * self.rounds
+
+    @property
+    def first_stage(self) -> dict[int, range]:
+        """The shards each config starts with (`delivery`: top-ups follow from what they hold)."""
+        return first_stage(self.config, self.shards * self.config.episodes_per_shard)
 
     @property
     def configs(self) -> list[RolloutConfig]:
@@ -237,16 +243,18 @@ def describe(recipe: Recipe, slices: list[Slice], scale: float) -> str:
     frames = sum(s.planned_frames for s in slices)
     lines.append(f"{'total':10s} {'':8s} {target:>10,d} {planned:>10,d} "
                  f"{(planned - target) / max(target, 1):>+7.1%} {sum(s.episodes for s in slices):>9,d}")
-    lines += ["", "what runs (config hash, distinct scenes: shards):"]
+    lines += ["", f"what runs (config hash, distinct scenes: the shards of the first stage, "
+                  f"{FIRST_SHARE:.0%} of the episodes; top-ups to each target follow from what they deliver):"]
     seen: dict[int, int] = {}
     for s in slices:
         for c in s.configs:
             scenes = scene_seeds(c, s.shards * c.episodes_per_shard)
             for seed in scenes:
                 seen[seed] = seen.get(seed, 0) + 1
-            first, last = shard_name(c, 0), shard_name(c, s.shards - 1)
+            stage = s.first_stage
+            first, last = shard_name(c, min(stage)), shard_name(c, max(stage))
             lines.append(f"  {s.task} {c.source}: {c.config_hash[:8]}, {len(scenes):,d} scenes: {first}"
-                         + (f" .. {last}" if s.shards > 1 else ""))
+                         + (f" .. {last}" if len(stage) > 1 else ""))
     shared = sum(1 for n in seen.values() if n > 1)
     lines.append(f"  {len(seen):,d} distinct scenes in all; {shared:,d} shared between slices")
     gb = frames * recipe.bytes_per_frame / 1e9

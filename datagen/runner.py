@@ -21,7 +21,7 @@ from datagen.config import RolloutConfig
 from datagen.errors import ConfigError, StoreError
 from datagen.executors import InlineExecutor, PoolExecutor, shard_is_done, usable_cores
 from datagen.executors.ray import RayExecutor
-from datagen.identity import shard_name
+from datagen.identity import shard_episodes, shard_name
 from datagen.planning import Planner, close_planner
 from datagen.store import layout
 from datagen.store.lock import OutputLock
@@ -55,16 +55,18 @@ def prepare_output(root: Path) -> None:
 
 def run(config: RolloutConfig, shards: int, root: Path, workers: int = 1, resume: bool = False,
         progress_bar: bool = True, command: str = "", executor: str = "local", address: str | None = None,
-        on_progress=None) -> RunReport:
-    """Make (or finish, with `resume`) `shards` shards of `config` under `root`.
-    `on_progress(episodes, frames)` is called as episodes finish (benchmarks time it)."""
+        on_progress=None, episodes: dict[int, range] | None = None) -> RunReport:
+    """Make (or finish, with `resume`) `shards` shards of `config` under `root`: shard k holds
+    episodes [kE, (k + 1)E), or with `episodes` the shards named there, each its episode range
+    (a recipe's top-up stages). `on_progress(episodes, frames)` is called as episodes finish."""
     if executor not in EXECUTORS:
         raise ConfigError(f"unknown executor {executor!r}; use {' or '.join(EXECUTORS)}")
-    if not 1 <= shards <= MAX_SHARDS:
+    if episodes is None and not 1 <= shards <= MAX_SHARDS:
         raise ConfigError(f"--shards must be 1-{MAX_SHARDS:,d}, got {shards}")
     if not 1 <= workers <= MAX_WORKERS:
         raise ConfigError(f"--workers must be 1-{MAX_WORKERS}, got {workers}")
     root = Path(root)
+    plan = episodes if episodes is not None else {k: shard_episodes(config, k) for k in range(shards)}
     prepare_output(root)
     t0 = time.perf_counter()
     alone = workers == 1 and usable_cores() == 1  # no spare core for a planner process
@@ -72,12 +74,12 @@ def run(config: RolloutConfig, shards: int, root: Path, workers: int = 1, resume
         if workers == 1 and not alone and executor == "local":
             Planner.get()  # spawn the planner now: its start-up overlaps the checks below
         try:
-            todo, skipped = _todo(root, config, shards, resume)
+            todo, skipped = _todo(root, config, plan, resume)
             record_run(root, config.to_dict(), config.config_hash, command)
         except BaseException:
             close_planner()
             raise
-        bar = tqdm(total=len(todo) * config.episodes_per_shard, unit="ep", desc="episodes",
+        bar = tqdm(total=sum(len(r) for _, r in todo), unit="ep", desc="episodes",
                    disable=not progress_bar, file=sys.stderr, dynamic_ncols=True)
         frames_done = [0]
 
@@ -101,7 +103,7 @@ def run(config: RolloutConfig, shards: int, root: Path, workers: int = 1, resume
         except BaseException:
             close_planner()
             _clear_temp(root)  # half-written shards of this run: only whole shards stay
-            ex.reconcile(shards)  # and every whole one is in the dataset manifest
+            ex.reconcile(plan)  # and every whole one is in the dataset manifest
             raise
         finally:
             bar.close()
@@ -109,13 +111,14 @@ def run(config: RolloutConfig, shards: int, root: Path, workers: int = 1, resume
     return _report(root, manifests, skipped, time.perf_counter() - t0)
 
 
-def _todo(root: Path, config: RolloutConfig, shards: int, resume: bool) -> tuple[list[int], list[ShardManifest]]:
-    """(shards to make, manifests of the finished ones kept)."""
+def _todo(root: Path, config: RolloutConfig, plan: dict[int, range],
+          resume: bool) -> tuple[list[tuple[int, range]], list[ShardManifest]]:
+    """((shard, episodes) to make, manifests of the finished ones kept)."""
     _clear_temp(root)
     todo, skipped = [], []
-    for k in range(shards):
-        if not shard_is_done(root, config, k):
-            todo.append(k)
+    for k, r in sorted(plan.items()):
+        if not shard_is_done(root, config, k, r):
+            todo.append((k, r))
         elif not resume:
             raise StoreError(f"{root} already holds shard {shard_name(config, k)} of this config; "
                              "pass --resume to finish that run, or choose another --out")

@@ -71,11 +71,12 @@ def make_driver(config: RolloutConfig, root: Path) -> Driver:
 
 
 def run_shard(config: RolloutConfig, shard: int, root: Path, progress=None, plan_inline: bool = False,
-              then: int | None = None) -> ShardManifest:
-    """Write shard `shard` of `config` under `root` and return its manifest. `then`: the shard
-    this process makes next, whose episodes the planner starts on ahead of time."""
-    episodes = shard_episodes(config, shard)
-    ahead = None if then is None else shard_episodes(config, then)
+              then: range | None = None, episodes: range | None = None) -> ShardManifest:
+    """Write shard `shard` of `config` (its `episodes`, by default shard k's E of them) under
+    `root` and return its manifest. `then`: the episodes this process makes next, which the
+    planner starts on ahead of time."""
+    episodes = shard_episodes(config, shard) if episodes is None else episodes
+    ahead = then
     header = ShardManifest(
         shard=str(shard_name(config, shard)), config_hash=config.config_hash, config=config.to_dict(),
         task=config.task, source=config.source, split=config.split, shard_index=shard,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from datagen import dagger, recipe, runner
+from datagen import mix, recipe, runner
 from datagen.cli.args import DEFAULTS, add_data_flags, command_line, data_settings, pos_float, pos_int, unit_float
 from datagen.config import RolloutConfig
 from datagen.errors import ConfigError
@@ -90,20 +90,8 @@ def _run_recipe(args) -> int:
     if args.dry_run:
         print(recipe.describe(r, slices, scale))
         return 0
-    workers = args.workers or usable_cores()
-    for s in slices:
-        print(f"{s.task} {s.kind}: {s.episodes} episodes in {s.shards} shard(s)"
-              + (f" x {s.rounds} rounds" if s.kind == "dagger" else "") + f" (config {s.config.config_hash[:8]})")
-        if s.kind == "dagger":
-            dagger.run_rounds(s.config, s.config.policy, args.out, s.rounds, s.shards, workers,
-                              eval_episodes=r.dagger_eval_episodes, resume=args.resume, progress=not args.quiet,
-                              command=command_line(), executor=args.executor, address=args.address,
-                              train_on=list(s.train_on))
-        else:
-            report = runner.run(s.config, s.shards, args.out, workers=workers, resume=args.resume,
-                                progress_bar=not args.quiet, command=command_line(), executor=args.executor,
-                                address=args.address)
-            print_report(args.out, report)
+    mix.make(r, slices, args.out, args.workers or usable_cores(), resume=args.resume, progress=not args.quiet,
+             command=command_line(), executor=args.executor, address=args.address)
     return 0
 
 

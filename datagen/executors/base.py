@@ -25,7 +25,7 @@ def usable_cores() -> int:
         return os.cpu_count() or 1
 
 
-def shard_is_done(root: Path, config: RolloutConfig, shard: int) -> bool:
+def shard_is_done(root: Path, config: RolloutConfig, shard: int, episodes: range | None = None) -> bool:
     """A shard counts as done only if its manifest reads, carries this config's hash and
     episode range, and every file it lists exists at its recorded size."""
     d = layout.shard_dir(root, shard_name(config, shard))
@@ -33,27 +33,27 @@ def shard_is_done(root: Path, config: RolloutConfig, shard: int) -> bool:
         m = ShardManifest.load(d)
     except StoreError:
         return False
-    r = shard_episodes(config, shard)
+    r = shard_episodes(config, shard) if episodes is None else episodes
     return m.config_hash == config.config_hash and m.episodes_range == (r.start, r.stop) and m.files_present(d)
 
 
 class Executor:
-    """Runs the shards `todo` of one config under `root`, recording each as it lands;
-    `tick(episodes, frames)` reports progress as episodes finish."""
+    """Runs the shards `todo` (shard index, its episodes) of one config under `root`, recording
+    each as it lands; `tick(episodes, frames)` reports progress as episodes finish."""
 
     def __init__(self, config: RolloutConfig, root: Path, tick: Callable[[int, int], None]):
         self.config, self.root, self.tick = config, Path(root), tick
 
-    def run(self, todo: list[int]) -> list[ShardManifest]:
+    def run(self, todo: list[tuple[int, range]]) -> list[ShardManifest]:
         raise NotImplementedError
 
     def record(self, manifest: ShardManifest) -> None:
         record_shard(self.root, manifest)
 
-    def reconcile(self, shards: int) -> None:
+    def reconcile(self, plan: dict[int, range]) -> None:
         """Record shards that landed on disk while the run was being stopped (a worker
         renamed its shard into place before the driver could record it)."""
         listed = DatasetManifest.load(self.root).shards
-        for k in range(shards):
-            if str(shard_name(self.config, k)) not in listed and shard_is_done(self.root, self.config, k):
+        for k, r in plan.items():
+            if str(shard_name(self.config, k)) not in listed and shard_is_done(self.root, self.config, k, r):
                 self.record(ShardManifest.load(layout.shard_dir(self.root, shard_name(self.config, k))))

@@ -29,10 +29,11 @@ class InlineExecutor(Executor):
         super().__init__(config, root, tick)
         self.plan_inline = plan_inline
 
-    def run(self, todo: list[int]) -> list[ShardManifest]:
+    def run(self, todo: list[tuple[int, range]]) -> list[ShardManifest]:
         out = []
-        for k, then in zip(todo, todo[1:] + [None]):
-            m = run_shard(self.config, k, self.root, self.tick, plan_inline=self.plan_inline, then=then)
+        for (k, r), after in zip(todo, todo[1:] + [None]):
+            m = run_shard(self.config, k, self.root, self.tick, plan_inline=self.plan_inline,
+                          then=None if after is None else after[1], episodes=r)
             self.record(m)
             out.append(m)
         return out
@@ -43,7 +44,7 @@ class PoolExecutor(Executor):
         super().__init__(config, root, tick)
         self.workers = workers
 
-    def run(self, todo: list[int]) -> list[ShardManifest]:
+    def run(self, todo: list[tuple[int, range]]) -> list[ShardManifest]:
         ctx = mp.get_context("spawn")
         q = ctx.Queue()
         manifests = []
@@ -51,7 +52,7 @@ class PoolExecutor(Executor):
         inline = n >= usable_cores()  # every core renders: no planner processes beside them
         with ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_init_worker,
                                  initargs=(q, inline, plugin_modules())) as pool:
-            pending = {pool.submit(_worker_shard, self.config, k, str(self.root)) for k in todo}
+            pending = {pool.submit(_worker_shard, self.config, k, str(self.root), r) for k, r in todo}
             try:
                 while pending:
                     done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
@@ -99,5 +100,5 @@ def _worker_tick(episodes: int, frames: int) -> None:
     _QUEUE.put((episodes, frames))
 
 
-def _worker_shard(config: RolloutConfig, shard: int, root: str) -> ShardManifest:
-    return run_shard(config, shard, Path(root), _worker_tick, plan_inline=_INLINE)
+def _worker_shard(config: RolloutConfig, shard: int, root: str, episodes: range) -> ShardManifest:
+    return run_shard(config, shard, Path(root), _worker_tick, plan_inline=_INLINE, episodes=episodes)

@@ -15,10 +15,10 @@ from datagen.store.manifest import ShardManifest
 from datagen.tasks import load_plugins, plugin_modules
 
 
-def _ray_shard(config: RolloutConfig, shard: int, root: str, plugins) -> ShardManifest:
+def _ray_shard(config: RolloutConfig, shard: int, root: str, episodes: range, plugins) -> ShardManifest:
     os.environ.update({k: os.environ.get(k, v) for k, v in WORKER_ENV.items()})
     load_plugins(plugins)
-    return run_shard(config, shard, Path(root), plan_inline=True)  # a task holds one CPU
+    return run_shard(config, shard, Path(root), plan_inline=True, episodes=episodes)  # a task holds one CPU
 
 
 class RayExecutor(Executor):
@@ -26,7 +26,7 @@ class RayExecutor(Executor):
         super().__init__(config, root, tick)
         self.address = address
 
-    def run(self, todo: list[int]) -> list[ShardManifest]:
+    def run(self, todo: list[tuple[int, range]]) -> list[ShardManifest]:
         try:
             import ray  # an optional extra
         except ImportError:
@@ -40,7 +40,7 @@ class RayExecutor(Executor):
             except (ConnectionError, ValueError, RuntimeError) as e:
                 raise ConfigError(f"cannot reach Ray at {self.address or 'a new local cluster'}: {e}") from None
         task = ray.remote(num_cpus=1, max_retries=2)(_ray_shard)  # one renderer per task; retried if a node dies
-        pending = [task.remote(self.config, k, str(self.root), plugin_modules()) for k in todo]
+        pending = [task.remote(self.config, k, str(self.root), r, plugin_modules()) for k, r in todo]
         manifests = []
         try:
             while pending:
@@ -49,7 +49,7 @@ class RayExecutor(Executor):
                     m = ray.get(ref)
                     self.record(m)
                     manifests.append(m)
-                    self.tick(self.config.episodes_per_shard, m.counts["frames"])
+                    self.tick(m.episodes_range[1] - m.episodes_range[0], m.counts["frames"])
         except BaseException:
             for ref in pending:
                 ray.cancel(ref, force=True)

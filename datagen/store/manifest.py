@@ -114,6 +114,7 @@ class DatasetManifest:
     runs: list = field(default_factory=list)
     shards: dict = field(default_factory=dict)
     dagger: list | None = None  # DAgger rounds, as `datagen dagger` records them
+    delivered: list | None = None  # a recipe's slices: target and delivered samples
     schema_version: int = layout.SCHEMA_VERSION
 
     @classmethod
@@ -130,12 +131,13 @@ class DatasetManifest:
         runs, shards = d.get("runs", []), d.get("shards", {})
         if not isinstance(runs, list) or not isinstance(shards, dict):
             raise StoreError(f"{path}: malformed runs or shards")
-        return cls(runs, shards, d.get("dagger"))
+        return cls(runs, shards, d.get("dagger"), d.get("delivered"))
 
     def save(self, root: Path) -> None:
         d = {"schema_version": self.schema_version, "runs": self.runs, "shards": self.shards}
-        if self.dagger is not None:
-            d["dagger"] = self.dagger
+        for key in ("dagger", "delivered"):
+            if getattr(self, key) is not None:
+                d[key] = getattr(self, key)
         write_json_atomic(layout.dataset_manifest(root), d)
 
 
@@ -165,4 +167,10 @@ def record_shard(root: Path, manifest: ShardManifest) -> None:
 def record_dagger_round(root: Path, record: dict) -> None:
     m = DatasetManifest.load(root)
     m.dagger = [r for r in (m.dagger or []) if r.get("round") != record["round"]] + [record]
+    m.save(root)
+
+
+def record_delivered(root: Path, rows: list[dict]) -> None:
+    m = DatasetManifest.load(root)
+    m.delivered = rows
     m.save(root)

@@ -112,6 +112,10 @@ class Dataset:
         """The episodes of one shard (exports work shard by shard)."""
         return self._shard_episodes(shard, kinds, instructions)
 
+    def shard_column(self, shard: Shard, table: str, column: str) -> pa.ChunkedArray:
+        """One column of one of a shard's tables (no pixels decoded)."""
+        return _read(shard.path / layout.table_file(table), [column]).column(column)
+
     def shard_metrics(self, shard: Shard) -> list[dict]:
         """Each episode's metrics (the task's figures: steps, SPL, who drove, ...) without frames."""
         col = _read(shard.path / layout.table_file("episodes"), ["metrics"]).column("metrics").to_pylist()
