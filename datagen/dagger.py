@@ -10,6 +10,7 @@ the slice's, derived whole.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -60,7 +61,7 @@ def run_rounds(config: RolloutConfig, policy_spec: str, out: Path, rounds: int =
         policies.load(policy_spec, timeout_s=config.policy_timeout_s).close()  # a bad --policy fails before any work
     plan = learner.round_configs(config, rounds, policy_spec, ground_truth_of(out, config) if train_on is None
                                  else train_on, retrain)
-    records = []
+    records, mean = [], target.mean_frames if target else 0.0
     for k, (rc, learns_from) in enumerate(plan, start=1):
         if learns_from:
             with OutputLock(out):
@@ -76,9 +77,10 @@ def run_rounds(config: RolloutConfig, policy_spec: str, out: Path, rounds: int =
             report = run()
             made = {"episodes": report.episodes, "frames": report.frames, "dropped": report.dropped}
         else:
-            got = delivery.make(rc, out, round(target.samples / rounds), target.episodes_per_round, target.mean_frames,
-                                run)
-            made = {"episodes": got.episodes, "samples": got.samples, "target": round(target.samples / rounds)}
+            want = round(target.samples / rounds)  # from the round before's measured episode length
+            got = delivery.make(rc, out, want, max(1, math.ceil(want / mean)), mean, run, delivery.DAGGER_FIRST_SHARE)
+            mean = got.samples / got.episodes if got.episodes else mean
+            made = {"episodes": got.episodes, "samples": got.samples, "target": want}
         mix = round_mix(out, rc)
         say(f"round {k}: beta {rc.beta:.3f}, policy {spec}: {made['episodes']} episodes; "
             f"learner took {mix['learner_share']:.0%} of the steps (1 - beta = {1 - rc.beta:.0%}), "

@@ -1,7 +1,9 @@
 """A slice made to its target: counts planned become counts delivered.
 
 Samples per episode are only known once episodes exist (a learner wanders; some episodes
-cannot be sampled), so a slice runs in stages. The first makes 90% of the planned episodes;
+cannot be sampled), so a slice runs in stages. The first makes 70% of the planned episodes
+(a DAgger round, whose learner's episodes are longer than the expert's, half of them, planned
+from the round before's measured mean);
 each next stage measures what the stages so far delivered (samples per episode, episodes
 kept per episode tried) and plans the episodes still missing, under further indices and in
 shards after the last; at most three stages, and a top-up never larger than the plan. Every
@@ -21,7 +23,8 @@ from datagen.store import layout
 from datagen.store.manifest import ShardManifest
 
 STAGES = 3
-FIRST_SHARE = 0.9
+FIRST_SHARE = 0.7  # of a slice's planned episodes, before anything is measured
+DAGGER_FIRST_SHARE = 0.5
 
 
 @dataclass
@@ -41,8 +44,8 @@ def cut(start: int, episodes: int, per_shard: int, first_shard: int) -> dict[int
     return out
 
 
-def first_stage(config: RolloutConfig, planned_episodes: int) -> dict[int, range]:
-    return cut(0, max(1, math.floor(FIRST_SHARE * planned_episodes)), config.episodes_per_shard, 0)
+def first_stage(config: RolloutConfig, planned_episodes: int, share: float = FIRST_SHARE) -> dict[int, range]:
+    return cut(0, max(1, math.floor(share * planned_episodes)), config.episodes_per_shard, 0)
 
 
 def measure(root: Path, config: RolloutConfig, plan: dict[int, range]) -> Delivered:
@@ -66,15 +69,15 @@ def next_stage(config: RolloutConfig, plan: dict[int, range], got: Delivered, ta
     if missing <= mean / 2:
         return {}
     kept = got.episodes / got.tried if got.tried else 1.0
-    n = min(planned_episodes, math.ceil(missing / mean / max(kept, 0.25)))
+    n = max(1, min(planned_episodes, round(missing / mean / max(kept, 0.25))))
     start = max(r.stop for r in plan.values())
     return cut(start, n, config.episodes_per_shard, max(plan) + 1)
 
 
 def make(config: RolloutConfig, root: Path, target: int, planned_episodes: int, mean_hint: float,
-         run: Callable[[dict[int, range]], object]) -> Delivered:
+         run: Callable[[dict[int, range]], object], first_share: float = FIRST_SHARE) -> Delivered:
     """Run stages of `config` until `target` samples (or STAGES); `run(shards)` makes shards."""
-    plan = first_stage(config, planned_episodes)
+    plan = first_stage(config, planned_episodes, first_share)
     stage = dict(plan)
     for k in range(STAGES):
         run(stage)

@@ -19,7 +19,8 @@ def make(recipe: Recipe, slices: list[Slice], out: Path, workers: int, resume: b
          command: str = "", executor: str = "local", address: str | None = None, say=print) -> list[dict]:
     out = Path(out)
     for s in slices:
-        say(f"{s.task} {s.kind}: {s.episodes} episodes planned, the first {delivery.FIRST_SHARE:.0%} then top-ups "
+        first = delivery.DAGGER_FIRST_SHARE if s.kind == "dagger" else delivery.FIRST_SHARE
+        say(f"{s.task} {s.kind}: {s.episodes} episodes planned, the first {first:.0%} then top-ups "
             f"to {s.target_samples:,d} samples" + (f" over {s.rounds} rounds" if s.kind == "dagger" else "")
             + f" (config {s.config.config_hash[:8]})")
         mean = s.planned_samples / max(s.episodes, 1)  # samples an episode, as the recipe measured

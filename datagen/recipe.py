@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from datagen.config import DATA_FLAGS, RolloutConfig
-from datagen.delivery import FIRST_SHARE, first_stage
+from datagen.delivery import DAGGER_FIRST_SHARE, FIRST_SHARE, first_stage
 from datagen.errors import ConfigError
 from datagen.identity import scene_seeds, shard_name
 from datagen.learner import TRAINED, round_configs
@@ -72,8 +72,11 @@ class Slice:
 
     @property
     def first_stage(self) -> dict[int, range]:
-        """The shards each config starts with (`delivery`: top-ups follow from what they hold)."""
-        return first_stage(self.config, self.shards * self.config.episodes_per_shard)
+        """The shards each config starts with (`delivery`: top-ups follow from what they hold;
+        a later DAgger round starts from the round before's measured length, so its first
+        stage is known once that round has run)."""
+        share = DAGGER_FIRST_SHARE if self.kind == "dagger" else FIRST_SHARE
+        return first_stage(self.config, self.shards * self.config.episodes_per_shard, share)
 
     @property
     def configs(self) -> list[RolloutConfig]:
@@ -243,8 +246,9 @@ def describe(recipe: Recipe, slices: list[Slice], scale: float) -> str:
     frames = sum(s.planned_frames for s in slices)
     lines.append(f"{'total':10s} {'':8s} {target:>10,d} {planned:>10,d} "
                  f"{(planned - target) / max(target, 1):>+7.1%} {sum(s.episodes for s in slices):>9,d}")
-    lines += ["", f"what runs (config hash, distinct scenes: the shards of the first stage, "
-                  f"{FIRST_SHARE:.0%} of the episodes; top-ups to each target follow from what they deliver):"]
+    lines += ["", f"what runs (config hash, distinct scenes: the shards of the first stage, {FIRST_SHARE:.0%} of the "
+                  f"episodes, {DAGGER_FIRST_SHARE:.0%} for DAgger; top-ups to each target follow from what they "
+                  "deliver):"]
     seen: dict[int, int] = {}
     for s in slices:
         for c in s.configs:

@@ -25,14 +25,16 @@ def test_a_fifth_task_runs_through_recipe_rollout_validate_and_stats(tmp_path, c
     path.write_text(RECIPE)
     out = tmp_path / "rooms"
     assert cli.main(["rollout", "--recipe", str(path), "--dry-run"]) == 0
-    planned = [ln.split(": ")[-1].split(" .. ") for ln in capsys.readouterr().out.splitlines() if "roomnav gt:" in ln]
+    planned = {n for ln in capsys.readouterr().out.splitlines() if "roomnav gt:" in ln
+               for n in ln.split(": ")[-1].split(" .. ")}
     # one worker: the planner process imports the plugin before it plans
     assert cli.main(["rollout", "--recipe", str(path), "--out", str(out), "--quiet", "--workers", "1"]) == 0
     assert cli.main(["validate", str(out)]) == 0
     names = sorted(d.name for d in (out / "shards").iterdir() if not d.name.startswith("."))
-    assert planned == [[names[0], names[-1]]] and len(names) == 2 and names[0].startswith("roomnav-gt-train-")
+    assert planned and planned <= set(names) and names[0].startswith("roomnav-gt-train-")  # what --dry-run named
+    assert 100 <= read_all(out, "samples").num_rows <= 100 + 60  # delivered: the target, within an episode
     s = stats.compute(out)
-    assert s["tasks"]["roomnav"]["episodes"] == read_all(out, "episodes").num_rows >= 3
+    assert s["tasks"]["roomnav"]["episodes"] == read_all(out, "episodes").num_rows >= 2
     assert s["tasks"]["roomnav"]["expert"]["SR"] == 1.0
     texts = {x.instruction for x in open_dataset(out).samples()}
     assert texts and all(t.startswith("Go to the ") for t in texts)
