@@ -16,7 +16,9 @@ from datagen.tasks import TASKS
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("datagen", "experts")
 OPTIONAL = {"ray", "matplotlib", "matplotlib.pyplot"}  # extras, imported where they are used
-ORCHESTRATION = ["datagen/runner.py", "datagen/dagger.py", "datagen/recipe.py", "datagen/config.py",
+ORCHESTRATION = ["datagen/runner.py", "datagen/dagger.py", "datagen/recipe.py", "datagen/config.py", "datagen/mix.py",
+                 "datagen/delivery.py", "datagen/learner.py", "datagen/shard.py", "datagen/planning.py",
+                 "datagen/drivers.py", "datagen/identity.py", "datagen/evaluate.py",
                  *sorted(str(p.relative_to(ROOT)) for p in (ROOT / "datagen/cli").glob("*.py")),
                  *sorted(str(p.relative_to(ROOT)) for p in (ROOT / "datagen/executors").glob("*.py"))]
 

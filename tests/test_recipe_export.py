@@ -138,6 +138,15 @@ def test_every_slice_and_round_of_the_paper_recipe_has_scenes_of_its_own(capsys)
     assert f"{len(seen):,d} distinct scenes in all; 0 shared between slices" in capsys.readouterr().out
 
 
+def test_the_expert_is_refused_as_a_recipes_learner(tmp_path, capsys):
+    path = tmp_path / "r.toml"
+    path.write_text((MANIFESTS / "smoke.toml").read_text().replace('dagger_policy = "baseline"', 'dagger_policy = "expert"'))
+    for argv in (["--recipe", str(path)], ["--recipe", str(MANIFESTS / "smoke.toml"), "--policy", "expert"]):
+        assert cli.main(["rollout", *argv, "--dry-run"]) == 2
+        err = capsys.readouterr().err
+        assert "repeat the ground truth" in err and err.count("\n") == 1
+
+
 @pytest.mark.parametrize("flag", [["--shards", "3"], ["--episodes-per-shard", "2"], ["--expert", "shortest"],
                                   ["--lowlevel-share", "0.2"]])
 def test_flags_that_cannot_apply_beside_a_recipe_are_refused(flag, capsys):
