@@ -28,7 +28,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from datagen import cli, recipe  # noqa: E402
-from datagen.policies.baseline import fit  # noqa: E402
+from datagen.policies.baseline import ACCURACY_SAMPLES, fit  # noqa: E402
 from datagen.store.reader import open_dataset  # noqa: E402
 from tests.helpers import read_all  # noqa: E402
 
@@ -86,7 +86,9 @@ def main() -> None:
     a, b = train_peak_mb(ds, quarter), train_peak_mb(ds, train)
     n = sum(s.manifest.counts["samples"] for s in train)
     print(f"4. baseline training peak (traced): {a:.0f} MB on {len(quarter)} shards, {b:.0f} MB on all {len(train)} "
-          f"({n:,d} samples); flat in the data, so at full scale about {b:.0f} MB (target under 4 GB)")
+          f"({n:,d} samples). The normal equations are a fixed 453 x 453, the accuracy check keeps the first "
+          f"{ACCURACY_SAMPLES:,d} samples and one episode is decoded at a time, so beyond {ACCURACY_SAMPLES:,d} "
+          f"samples the peak stops growing: at full scale about {b:.0f} MB (target under 4 GB)")
 
 
 if __name__ == "__main__":

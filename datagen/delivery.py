@@ -5,8 +5,9 @@ cannot be sampled), so a slice runs in stages. The first makes 70% of the planne
 (a DAgger round, whose learner's episodes are longer than the expert's, half of them, planned
 from the round before's measured mean);
 each next stage measures what the stages so far delivered (samples per episode, episodes
-kept per episode tried) and plans the episodes still missing, under further indices and in
-shards after the last; at most three stages, and a top-up never larger than the plan. Every
+kept per episode tried) and plans the episodes still missing (80% of them, all of them in
+the last stage), under further indices and in shards after the last; at most three stages,
+and a top-up never larger than the plan. Every
 stage is a pure function of the stages before it, so a resumed run makes the same stages.
 """
 
@@ -25,6 +26,7 @@ from datagen.store.manifest import ShardManifest
 STAGES = 3
 FIRST_SHARE = 0.7  # of a slice's planned episodes, before anything is measured
 DAGGER_FIRST_SHARE = 0.5
+MIDDLE_SHARE = 0.8  # of the missing episodes, in a stage that is not the last
 
 
 @dataclass
@@ -61,15 +63,18 @@ def measure(root: Path, config: RolloutConfig, plan: dict[int, range]) -> Delive
 
 
 def next_stage(config: RolloutConfig, plan: dict[int, range], got: Delivered, target: int,
-               planned_episodes: int, mean_hint: float) -> dict[int, range]:
-    """The episodes still missing for `target`, as shards after the plan's last; {} when the
-    target is met to within half an episode."""
+               planned_episodes: int, mean_hint: float, last: bool) -> dict[int, range]:
+    """The episodes still missing for `target`, as shards after the plan's last ({} when the
+    target is met to within half an episode); all of them in the last stage, else
+    MIDDLE_SHARE of them, so that one long episode too many never overshoots what the last
+    stage can no longer take back."""
     mean = got.samples / got.episodes if got.episodes else mean_hint
     missing = target - got.samples
     if missing <= mean / 2:
         return {}
     kept = got.episodes / got.tried if got.tried else 1.0
-    n = max(1, min(planned_episodes, round(missing / mean / max(kept, 0.25))))
+    share = 1.0 if last else MIDDLE_SHARE
+    n = max(1, min(planned_episodes, round(share * missing / mean / max(kept, 0.25))))
     start = max(r.stop for r in plan.values())
     return cut(start, n, config.episodes_per_shard, max(plan) + 1)
 
@@ -83,7 +88,8 @@ def make(config: RolloutConfig, root: Path, target: int, planned_episodes: int, 
         run(stage)
         if k == STAGES - 1:
             break
-        stage = next_stage(config, plan, measure(root, config, plan), target, planned_episodes, mean_hint)
+        stage = next_stage(config, plan, measure(root, config, plan), target, planned_episodes, mean_hint,
+                           last=k == STAGES - 2)
         if not stage:
             break
         plan |= stage

@@ -95,8 +95,8 @@ def fit(episodes, total: int | None = None, progress: bool = False, meta: dict |
                 xtx += x.T @ x
                 xty += x.T @ y
                 if samples < ACCURACY_SAMPLES:
-                    kept_x.append(x[:ACCURACY_SAMPLES - samples])
-                    kept_y.append(y[:ACCURACY_SAMPLES - samples])
+                    kept_x.append(x[:ACCURACY_SAMPLES - samples].astype(np.float32))
+                    kept_y.append(y[:ACCURACY_SAMPLES - samples].astype(np.float32))
                 samples += len(xs)
             n_episodes += 1
             bar.update(1)
