@@ -5,9 +5,9 @@ cannot be sampled), so a slice runs in stages. The first makes 70% of the planne
 (a DAgger round, whose learner's episodes are longer than the expert's, half of them, planned
 from the round before's measured mean);
 each next stage measures what the stages so far delivered (samples per episode, episodes
-kept per episode tried) and plans the episodes still missing (80% of them, all of them in
-the last stage), under further indices and in shards after the last; at most three stages,
-and a top-up never larger than the plan. Every
+kept per episode tried) and plans the episodes still missing (80% of them, then 70%, then
+all), under further indices and in shards after the last; at most four stages, and a top-up
+never larger than the plan. Every
 stage is a pure function of the stages before it, so a resumed run makes the same stages.
 """
 
@@ -23,10 +23,10 @@ from datagen.identity import shard_name
 from datagen.store import layout
 from datagen.store.manifest import ShardManifest
 
-STAGES = 3
+STAGES = 4
 FIRST_SHARE = 0.7  # of a slice's planned episodes, before anything is measured
 DAGGER_FIRST_SHARE = 0.5
-MIDDLE_SHARE = 0.8  # of the missing episodes, in a stage that is not the last
+MIDDLE_SHARES = (0.8, 0.7)  # of the missing episodes, rounded down, in the stages before the last
 
 
 @dataclass
@@ -63,18 +63,19 @@ def measure(root: Path, config: RolloutConfig, plan: dict[int, range]) -> Delive
 
 
 def next_stage(config: RolloutConfig, plan: dict[int, range], got: Delivered, target: int,
-               planned_episodes: int, mean_hint: float, last: bool) -> dict[int, range]:
+               planned_episodes: int, mean_hint: float, stage: int) -> dict[int, range]:
     """The episodes still missing for `target`, as shards after the plan's last ({} when the
-    target is met to within half an episode); all of them in the last stage, else
-    MIDDLE_SHARE of them, so that one long episode too many never overshoots what the last
-    stage can no longer take back."""
+    target is met to within half an episode). An episode too many cannot be taken back, so
+    stages stay under the target until the last: 80% of the missing episodes, then 70%,
+    both rounded down, then the last stage all of them, rounded to the nearest."""
     mean = got.samples / got.episodes if got.episodes else mean_hint
     missing = target - got.samples
     if missing <= mean / 2:
         return {}
     kept = got.episodes / got.tried if got.tried else 1.0
-    share = 1.0 if last else MIDDLE_SHARE
-    n = max(1, min(planned_episodes, round(share * missing / mean / max(kept, 0.25))))
+    need = missing / mean / max(kept, 0.25)
+    n = round(need) if stage == STAGES - 1 else math.floor(MIDDLE_SHARES[stage - 1] * need)
+    n = max(1, min(planned_episodes, n))
     start = max(r.stop for r in plan.values())
     return cut(start, n, config.episodes_per_shard, max(plan) + 1)
 
@@ -88,8 +89,7 @@ def make(config: RolloutConfig, root: Path, target: int, planned_episodes: int, 
         run(stage)
         if k == STAGES - 1:
             break
-        stage = next_stage(config, plan, measure(root, config, plan), target, planned_episodes, mean_hint,
-                           last=k == STAGES - 2)
+        stage = next_stage(config, plan, measure(root, config, plan), target, planned_episodes, mean_hint, k + 1)
         if not stage:
             break
         plan |= stage
