@@ -57,12 +57,12 @@ def main() -> None:
     rows = json.loads((out / "manifest.json").read_text())["delivered"]
     worst = max(abs(r["diff"]) for r in rows)
     print(f"1. every slice within {worst:.1%} of its target (target: 2%)")
+    targets = recipe.load(MANIFEST).targets
     for r in rows:
         if "answer" in r["kinds"]:
-            slices = {(s.task, s.kind): s for s in recipe.plan(recipe.load(MANIFEST), scale=args.scale)}
-            keys = slices[(r["task"], r["slice"])]
-            print(f"   {r['task']}: answers {r['kinds']['answer']:,d}, nav {r['kinds']['nav']:,d} "
-                  f"(targets: the recipe's answer and nav samples x {args.scale:g}; {keys.target_samples:,d} together)")
+            want = {k: round(targets[f"{r['task']}_{k}_samples"] * args.scale) for k in ("answer", "nav")}
+            print(f"   {r['task']}: " + ", ".join(f"{k} {r['kinds'][k]:,d} of {want[k]:,d} "
+                                                 f"({r['kinds'][k] / want[k] - 1:+.1%})" for k in want))
     eps = read_all(out, "episodes").select(["task", "source", "scene_seed"]).to_pylist()
     owners = collections.defaultdict(set)
     for e in eps:

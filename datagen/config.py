@@ -25,7 +25,7 @@ from datagen.world.embodiment import CAMERA_HEIGHT_M, HFOV_DEG, IMAGE_SIZE, RADI
 MAX_STEPS = 500  # the paper's and VLN-CE's episode limit
 _DAGGER_FIELDS = ("policy", "policy_digest", "dagger_round", "beta_p", "policy_timeout_s")
 # fields added later: left out of the hash at their default, so older datasets keep their names
-_LATER_FIELDS = {"scene_part": (0, 1)}
+_LATER_FIELDS = {"scene_part": (0, 1), "task_params": ()}
 # what a user may set beside a recipe: the fields that shape the data (the rest a recipe decides)
 DATA_FLAGS = ("width", "height", "seed", "split", "hfov_deg", "camera_height_m", "radius_m", "episodes_per_scene",
               "max_steps", "jpeg_quality", "mcap")
@@ -58,6 +58,8 @@ class RolloutConfig:
     # the slice's own world: scenes come from part k of n equal parts of the split's seed range
     # (a recipe gives each slice and DAgger round a part of its own); its episodes draw their own streams
     scene_part: tuple[int, int] = (0, 1)
+    # (name, number) pairs a task reads from its recipe slice (EQA: the mean episode length its targets need)
+    task_params: tuple = ()
 
     def __post_init__(self):
         task = get_task(self.task)
@@ -90,6 +92,9 @@ class RolloutConfig:
                 raise ConfigError(f"--policy-timeout must be 0-600 s, got {self.policy_timeout_s}")
         if not (isinstance(self.lowlevel_share, (int, float)) and 0.0 <= self.lowlevel_share <= 1.0):
             raise ConfigError(f"--lowlevel-share must be within 0-1, got {self.lowlevel_share!r}")
+        if not all(isinstance(p, tuple) and len(p) == 2 and isinstance(p[0], str) and isinstance(p[1], (int, float))
+                   for p in self.task_params):
+            raise ConfigError(f"task_params must be (name, number) pairs, got {self.task_params!r}")
         k, n = self.scene_part
         if not (isinstance(k, int) and isinstance(n, int) and 0 <= k < n <= 4096):
             raise ConfigError(f"scene_part must be (k, n) with 0 <= k < n <= 4096, got {self.scene_part!r}")

@@ -34,7 +34,8 @@ def plan_one(config: RolloutConfig, ctx: SceneContext, index: int,
     An episode whose expert fails is dropped ("expert_failed") unless `keep_failures`,
     which benchmarks use to measure the expert."""
     task = get_task(config.task)
-    meta = {"episode_id": episode_id(config, index), "source": config.source, "split": config.split, "index": index}
+    meta = {"episode_id": episode_id(config, index), "source": config.source, "split": config.split, "index": index,
+            "seed": config.seed, "params": dict(config.task_params)}
     for attempt in range(SAMPLING_ATTEMPTS):
         rng = episode_rng(config, index, attempt)
         emb = Embodiment.sample(rng, config.width, config.height, config.camera_height_m, config.radius_m,

@@ -116,3 +116,19 @@ def test_eqa_answers_are_not_guessable():
         by_type[kind][answer] += 1
     for kind, counts in by_type.items():
         assert max(counts.values()) <= 0.4 * sum(counts.values()), (kind, counts.most_common(3))
+
+
+def test_eqa_episodes_aim_at_the_mean_length_both_targets_need():
+    """240k navigation and 10k answer samples need 24-frame episodes: asked for a mean, EQA
+    plans episodes that average it (pairs aim at mean +- a spread), where the expert alone
+    averages about 30."""
+    from datagen.planning import planned
+    from datagen.tasks.eqa import wanted_frames
+
+    assert all(wanted_frames(24.0, 0, 2 * j) + wanted_frames(24.0, 0, 2 * j + 1) == pytest.approx(48.0)
+               for j in range(20))
+    config = RolloutConfig(task="eqa", width=64, height=64, episodes_per_scene=4, task_params=(("mean_frames", 24.0),))
+    lengths = [len(p.poses) for _, p, _ in planned(config, range(120), inline=True) if p is not None]
+    assert len(lengths) >= 100 and abs(np.mean(lengths) / 24.0 - 1) < 0.06
+    free = [len(p.poses) for _, p, _ in planned(config.replace(task_params=()), range(60), inline=True) if p]
+    assert np.mean(free) > 27

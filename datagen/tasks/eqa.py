@@ -22,7 +22,8 @@ from datagen.language import lexicon
 from datagen.language.words import noun
 from datagen.tasks.base import SliceSpec, Task
 from datagen.tasks.common import main_component, path_length, random_start, spl, viewpoint
-from datagen.world.actions import Action, step
+from datagen.rng import make_rng
+from datagen.world.actions import FORWARD_M, Action, Pose, step
 from datagen.world.embodiment import Embodiment
 from experts import visibility
 from experts.geodesic import GeodesicFollower, finish_facing
@@ -33,6 +34,11 @@ COLOR_CATEGORIES = ("chair", "couch", "tv", "toilet", "bed", "table", "cabinet",
 LOCATION_CATEGORIES = COLOR_CATEGORIES + ("plant",)
 QUESTION_TYPES = ("color", "color_room", "location")
 SEE_M = 2.0
+LENGTH_SPREAD = 0.5  # a slice asking for a mean length draws lengths within +-50% of it
+START_CANDIDATES = 16
+# an episode's frames from its start's geodesic distance, fitted over 200 episodes (r = 0.99):
+# the lattice of 30-degree turns makes paths zigzag, and it turns to go and to face
+FRAMES_PER_STEP, TURN_FRAMES = 1.38, 3.7
 
 
 def questions(spec) -> dict[str, list[tuple[str, str, str]]]:
@@ -70,6 +76,23 @@ def choose_question(spec, rng: np.random.Generator) -> tuple[str, str, str, str]
     return kind, question, answer, oid
 
 
+def wanted_frames(mean: float, seed: int, index: int) -> float:
+    """The length episode `index` aims at when a slice asks for a mean: pairs of episodes
+    (2j, 2j + 1) aim at mean * (1 +- w u), u drawn per pair, so each pair averages the mean."""
+    u = float(make_rng(seed, "eqa-length", index // 2).uniform(-1.0, 1.0))
+    return mean * (1.0 + LENGTH_SPREAD * (u if index % 2 == 0 else -u))
+
+
+def _start(navmap, reachable, rng, field, wanted: float | None) -> Pose:
+    """A random start; with a wanted length, the one of START_CANDIDATES random starts whose
+    geodesic distance to the view best fits it."""
+    if wanted is None:
+        return random_start(navmap, reachable, rng)
+    starts = [random_start(navmap, reachable, rng) for _ in range(START_CANDIDATES)]
+    fit = [abs(FRAMES_PER_STEP * navmap.distance(field, s.x, s.y) / FORWARD_M + TURN_FRAMES - wanted) for s in starts]
+    return starts[int(np.argmin(fit))]
+
+
 def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodiment: Embodiment,
                  max_steps: int) -> EpisodePlan:
     spec = ctx.spec
@@ -80,8 +103,10 @@ def plan_episode(ctx: SceneContext, rng: np.random.Generator, meta: dict, embodi
     view = viewpoint(navmap, obj, reachable)
     if view is None:
         raise EpisodeSamplingError(f"{oid} cannot be approached")
-    start = random_start(navmap, reachable, rng)
     field = navmap.geodesic_field(navmap.point_goal(*view), ("point", round(view[0], 4), round(view[1], 4)))
+    mean = meta.get("params", {}).get("mean_frames")
+    start = _start(navmap, reachable, rng, field, None if mean is None else wanted_frames(mean, meta["seed"],
+                                                                                          meta["index"]))
     follower = GeodesicFollower(navmap)
     actions, poses, pose = [], [], start
     while len(actions) < max_steps:
@@ -124,10 +149,15 @@ class EQATask(Task):
         return {"eqa_nav_samples": int, "eqa_answer_samples": int, "eqa_mean_frames": float}
 
     def slices(self, keys: dict) -> list[SliceSpec]:
-        """Episodes by navigation samples; each adds one answer sample after STOP."""
+        """Both targets at once: an answer sample per episode, so the episodes aim at the
+        mean length nav / answers (the paper's 240k / 10k: 24 frames); one answer each."""
         nav, answers = keys.get("eqa_nav_samples", 0), keys.get("eqa_answer_samples", 0)
-        mean = keys.get("eqa_mean_frames", self.mean_frames)
-        return [SliceSpec("gt", nav + answers, nav, mean, 1.0)] if nav else []
+        if not nav:
+            return []
+        if not answers:
+            return [SliceSpec("gt", nav, nav, keys.get("eqa_mean_frames", self.mean_frames))]
+        mean = nav / answers
+        return [SliceSpec("gt", nav + answers, nav, mean, 1.0, {"task_params": (("mean_frames", round(mean, 4)),)})]
 
     def rephrase(self, rng, text, style):
         return lexicon.rephrase_question(rng, text)
