@@ -18,7 +18,10 @@ from datagen.world.navmap import NavMap
 from experts.geodesic import GeodesicFollower, RouteFollower, Waypoint, face
 
 LOST_M = 3.0  # off the reference path by more than this: lost
-STUCK_STEPS, STUCK_M = 12, 0.3  # moved less than this over that many steps: stuck
+# moved less than STUCK_M over STUCK_STEPS steps: stuck. Over 12 steps, a learner turning to and fro
+# beside an expert that turns it back was "stuck" so often that in round 3 (beta 0.42) the learner
+# drove 54% of the steps instead of 58%; over 24 steps, 59% (12 episodes of the paper recipe's round 3)
+STUCK_STEPS, STUCK_M = 24, 0.3
 TAKEOVER_STEPS = 6  # once lost, the expert drives at least this long
 
 

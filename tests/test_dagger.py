@@ -24,7 +24,7 @@ from datagen.episode import SceneContext
 from datagen.evaluate import evaluate
 from datagen.world import scenegen
 from datagen.world.actions import Action, step
-from experts.dagger import Relabeler
+from experts.dagger import STUCK_STEPS, Relabeler
 from experts.geodesic import RouteFollower, Waypoint
 from datagen.store.layout import sample_id
 from tests.conftest import rollout
@@ -110,8 +110,8 @@ def test_relabeler_takes_over_when_the_learner_is_stuck(navmaps7):
     pts = nm.frame.to_world(*[int(v[0]) for v in np.nonzero(nm.free)])
     rel = Relabeler(nm, [pts], [(pts[0], pts[1], 0.0)])
     pose = (pts[0], pts[1], 0.0)
-    flags = [rel.lost(pose) for _ in range(14)]
-    assert not any(flags[:11]) and all(flags[11:])
+    flags = [rel.lost(pose) for _ in range(STUCK_STEPS + 2)]
+    assert not any(flags[:STUCK_STEPS - 1]) and all(flags[STUCK_STEPS - 1:])
 
 
 # -- a policy server on loopback --------------------------------------------------------------
