@@ -7,6 +7,7 @@ from __future__ import annotations
 import os
 import random
 import resource
+import shlex
 import shutil
 import signal
 import subprocess
@@ -98,7 +99,7 @@ def test_sigkill_one_worker_then_resume(uninterrupted, tmp_path):
 
 
 def test_ctrl_c_stops_cleanly_and_says_how_to_resume(uninterrupted, tmp_path):
-    out = tmp_path / "c"
+    out = tmp_path / "my data"  # a space: the hint must paste back into a shell as it is
     p = _start(out)
     _wait_for(lambda: _finished(out) >= 1)
     t0 = time.time()
@@ -108,7 +109,9 @@ def test_ctrl_c_stops_cleanly_and_says_how_to_resume(uninterrupted, tmp_path):
     assert p.returncode == 130 and "Resume with: datagen rollout" in err and "--resume" in err
     assert not list((out / "shards").glob(".tmp-*"))
     assert cli.main(["validate", str(out)]) == 0  # whole shards only
-    _resume(out)
+    hint = shlex.split(err.split("Resume with: ", 1)[1])
+    assert hint[0] == "datagen" and hint[hint.index("--out") + 1] == str(out) and hint[-1] == "--resume"
+    assert cli.main(hint[1:]) == 0  # the hint as a shell would run it
     assert same_data(out, uninterrupted)
 
 

@@ -1,17 +1,19 @@
-"""The data contract, read from `schemas/v<N>/*.json` (the one place it is written down)."""
+"""The data contract, read from `schemas/v<N>/*.json` (the one place it is written down), which
+ships inside the package as `datagen.schemas`."""
 
 from __future__ import annotations
 
 import hashlib
 import json
 from functools import lru_cache
+from importlib.resources import files
 from pathlib import Path
 
 import pyarrow as pa
 
 from datagen.store.layout import SCHEMA_VERSION
 
-SCHEMAS_DIR = Path(__file__).resolve().parents[2] / "schemas"
+SCHEMAS_DIR = Path(str(files("datagen.schemas")))  # schemas/ of the repository, shipped in the package
 
 _TYPES = {
     "string": pa.string(), "binary": pa.binary(), "bool": pa.bool_(), "int8": pa.int8(), "int32": pa.int32(),

@@ -1,0 +1,31 @@
+"""The command behaves like the ecosystem's tools: --version, one "datagen:" prefix on errors,
+and a quiet exit when the reader of its output goes away."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+from datagen import __version__, cli
+
+
+def test_version(capsys):
+    assert cli.main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"datagen {__version__}"
+
+
+def test_errors_carry_one_prefix(capsys):
+    for argv in (["--bogus"], ["rollout", "--shards", "x"], ["rollout", "--task", "fly"]):
+        assert cli.main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("datagen: error: ") and "datagen: error: datagen" not in err, err
+        assert err.count("datagen:") == 1
+
+
+def test_a_closed_pipe_is_a_quiet_exit(reference):
+    """`datagen stats DIR | head -1`: the reader closes the pipe before datagen has written."""
+    p = subprocess.Popen([sys.executable, "-m", "datagen.cli", "stats", str(reference)], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE)
+    p.stdout.close()
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 141 and b"Traceback" not in err and b"BrokenPipe" not in err, err
