@@ -15,10 +15,11 @@ import pytest
 
 from datagen import cli
 from datagen.episode import SceneContext
+from datagen.store.reader import open_dataset
 from datagen.world import scenegen
 from datagen.world.actions import step
 from tests.conftest import rollout
-from tests.helpers import LoopbackServer
+from tests.helpers import LoopbackServer, read_all
 
 TASKS = ("vln", "objectnav", "eqa", "follow")
 
@@ -237,3 +238,18 @@ def test_lowlevel_instructions_replay_to_the_window_end(all_tasks):
     nav = sum(1 for s in pq.read_table(shard / "samples.parquet", columns=["kind"]).column("kind").to_pylist()
               if s == "nav")
     assert 0.03 <= len(samples) / nav <= 0.3  # about the paper's 70k per 640k
+
+
+def test_lowlevel_overlay_cuts_what_the_rollout_cuts_and_len_counts_it(tmp_path):
+    """`augment --lowlevel` on a dataset rolled out without low-level samples adds exactly the
+    windows a rollout with them makes, and `len(ds)` counts what iteration yields."""
+    bare, full = tmp_path / "bare", tmp_path / "full"
+    assert rollout(bare, "--shards", "1", "--episodes-per-shard", "3", "--workers", "1", "--lowlevel-share", "0") == 0
+    assert rollout(full, "--shards", "1", "--episodes-per-shard", "3", "--workers", "1") == 0
+    assert cli.main(["augment", str(bare), "--lowlevel", "--no-variants"]) == 0
+    ds = open_dataset(bare)
+    got = sorted((s.sample_id, s.instruction, tuple(s.actions)) for s in ds.samples() if s.kind == "lowlevel")
+    want = sorted((r["sample_id"], r["instruction"], tuple(r["actions"])) for r in read_all(full, "samples").to_pylist()
+                  if r["kind"] == "lowlevel")
+    assert got and got == want
+    assert len(ds) == sum(1 for _ in ds.samples()) == len(open_dataset(full))

@@ -75,6 +75,17 @@ def read(shard: Path, name: str, table: str, columns=None):
         raise StoreError(f"{path}: cannot be read ({str(e).splitlines()[0]}); run `datagen validate`") from None
 
 
+def rows(shard: Path, name: str, table: str) -> int:
+    """How many rows one table of an overlay holds (0 if it has none), from its metadata."""
+    path = layout.overlays_dir(shard) / name / layout.table_file(table)
+    if not path.exists():
+        return 0
+    try:
+        return pq.read_metadata(path).num_rows
+    except Exception as e:  # noqa: BLE001
+        raise StoreError(f"{path}: cannot be read ({str(e).splitlines()[0]}); run `datagen validate`") from None
+
+
 def check(shard: Path, name: str) -> list[tuple[str, str]]:
     """(file, fault) for everything wrong with one overlay."""
     d = layout.overlays_dir(shard) / name

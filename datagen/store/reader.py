@@ -88,7 +88,9 @@ class Dataset:
                 and (source is None or s.manifest.source == source)]
 
     def __len__(self) -> int:
-        return sum(s.manifest.counts["samples"] for s in self._shards)
+        """The samples iteration yields by default: the shards' and their overlays' (low-level)."""
+        return sum(s.manifest.counts["samples"] + sum(overlay.rows(s.path, o, "samples") for o in overlay.names(s.path))
+                   for s in self._shards)
 
     @property
     def num_episodes(self) -> int:
