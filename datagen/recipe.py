@@ -13,9 +13,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10: the same parser, from PyPI
+    import tomli as tomllib
 
 from datagen.config import DATA_FLAGS, RolloutConfig
 from datagen.delivery import DAGGER_FIRST_SHARE, FIRST_SHARE, first_stage

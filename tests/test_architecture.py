@@ -54,6 +54,9 @@ def _imports(path: Path) -> list[tuple[str, bool, int]]:
     """(module imported, at module top, line) for every import in a file."""
     tree = ast.parse(path.read_text())
     top = {id(n) for n in tree.body}
+    for n in tree.body:  # a module-level try (an optional fallback) is module top too
+        if isinstance(n, ast.Try):
+            top |= {id(m) for part in (n.body, *[h.body for h in n.handlers]) for m in part}
     out = []
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
