@@ -6,11 +6,10 @@ same shard loop as a rollout and writes nothing."""
 from __future__ import annotations
 
 import numpy as np
-from tqdm import tqdm
-
 from datagen.config import RolloutConfig
 from datagen.drivers import PolicyDriver
 from datagen.policies import load
+from datagen.progress import bar as progress_bar
 from datagen.shard import drive_episodes
 
 EVAL_SOURCE = "eval"
@@ -22,7 +21,7 @@ def evaluate(policy_spec: str, config: RolloutConfig, episodes: int = 20, progre
     policy = load(policy_spec, timeout_s=config.policy_timeout_s)
     rows, dropped = [], {"expert_failed": 0, "unsampled": 0, "policy_failed": 0}
     driver = PolicyDriver(config, policy, 0.0, EVAL_SOURCE, takeover=False, render_frames=policy.needs_frames)
-    with driver, tqdm(total=episodes, unit="ep", desc="eval", disable=not progress) as bar:
+    with driver, progress_bar(episodes, "eval", enabled=progress) as bar:
         for _, traj, why in drive_episodes(config, driver, range(episodes), plan_inline=True):
             bar.update(1)
             if traj is None:

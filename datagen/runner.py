@@ -10,12 +10,9 @@ from __future__ import annotations
 
 import os
 import shutil
-import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-
-from tqdm import tqdm
 
 from datagen.config import RolloutConfig
 from datagen.errors import ConfigError, StoreError
@@ -23,6 +20,7 @@ from datagen.executors import InlineExecutor, PoolExecutor, shard_is_done, usabl
 from datagen.executors.ray import RayExecutor
 from datagen.identity import shard_episodes, shard_name
 from datagen.planning import Planner, close_planner
+from datagen.progress import bar as progress_bar_of
 from datagen.store import layout
 from datagen.store.lock import OutputLock
 from datagen.store.manifest import ShardManifest, record_run
@@ -79,8 +77,7 @@ def run(config: RolloutConfig, shards: int, root: Path, workers: int = 1, resume
         except BaseException:
             close_planner()
             raise
-        bar = tqdm(total=sum(len(r) for _, r in todo), unit="ep", desc="episodes",
-                   disable=not progress_bar, file=sys.stderr, dynamic_ncols=True)
+        bar = progress_bar_of(sum(len(r) for _, r in todo), "episodes", enabled=progress_bar)
         frames_done = [0]
 
         def tick(episodes: int, frames: int) -> None:

@@ -30,7 +30,7 @@ ALLOWED = {
                 "datagen.world.humans", "datagen.world.embodiment", "datagen.errors", "datagen.rng"),
     "datagen.language": ("datagen.language", "datagen.world", "datagen.store.labels", "datagen.store.layout",
                          "datagen.errors", "datagen.rng", "datagen.net"),
-    "datagen.policies": ("datagen.policies", "datagen.store", "datagen.errors", "datagen.net"),
+    "datagen.policies": ("datagen.policies", "datagen.store", "datagen.errors", "datagen.net", "datagen.progress"),
 }
 # the renderer and what only a simulator needs, never seen by planners
 RENDERER = ("datagen.world.sim", "datagen.world.mjcf", "datagen.world.preview", "mujoco")

@@ -29,3 +29,12 @@ def test_a_closed_pipe_is_a_quiet_exit(reference):
     p.stdout.close()
     _, err = p.communicate(timeout=60)
     assert p.returncode == 141 and b"Traceback" not in err and b"BrokenPipe" not in err, err
+
+
+def test_progress_in_a_log_is_plain_lines(tmp_path):
+    """stderr not a TTY (a cluster job's log): no carriage returns, a plain line at the end."""
+    p = subprocess.run([sys.executable, "-m", "datagen.cli", "rollout", "--out", str(tmp_path / "d"), "--shards", "1",
+                        "--episodes-per-shard", "2", "--width", "32", "--height", "32", "--workers", "1"],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0 and "\r" not in p.stderr
+    assert "episodes: 2/2 ep (100%)" in p.stderr and "frames/s" in p.stderr

@@ -14,10 +14,10 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-from tqdm import tqdm
 
 from datagen.errors import ConfigError, StoreError
 from datagen.policies.base import EpisodeInfo, Policy
+from datagen.progress import bar as progress_bar
 from datagen.store.reader import open_dataset
 
 PIXELS = (8, 8)
@@ -81,7 +81,7 @@ def fit(episodes, total: int | None = None, progress: bool = False, meta: dict |
     dim = PIXELS[0] * PIXELS[1] * 3 + WORD_BUCKETS + 4 + 1
     xtx, xty = np.zeros((dim, dim)), np.zeros((dim, 16))
     kept_x, kept_y, samples, n_episodes = [], [], 0, 0
-    with tqdm(total=total, unit="ep", desc="features", disable=not progress) as bar:
+    with progress_bar(total, "features", enabled=progress) as bar:
         for ep in episodes:
             prev, xs, ys = 0, [], []
             for s in sorted(ep.samples, key=lambda s: s.step):
