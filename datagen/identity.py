@@ -40,10 +40,18 @@ def scene_seed(config: RolloutConfig, index: int) -> int:
     return lo + (a * scene_index + b) % m
 
 
-def scene_seeds(config: RolloutConfig, episodes: int) -> set[int]:
-    """The distinct scenes episodes 0..episodes-1 of a config run in."""
-    per = config.episodes_per_scene
-    return {scene_seed(config, i * per) for i in range(-(-episodes // per))}
+def scene_count(config: RolloutConfig, episodes: int) -> int:
+    """How many distinct scenes episodes 0..episodes-1 of a config run in: a part of the split
+    is a permutation, so exactly min(scene indices, part size); the whole split's hashed picks
+    are counted (up to COUNT_LIMIT scene indices, beyond which the count is the indices')."""
+    n = -(-episodes // config.episodes_per_scene)
+    lo, hi = scene_range(config)
+    if config.scene_part != (0, 1) or n > COUNT_LIMIT:
+        return min(n, hi - lo)
+    return len({scene_seed(config, i * config.episodes_per_scene) for i in range(n)})
+
+
+COUNT_LIMIT = 100_000
 
 
 def scene_radius(config: RolloutConfig) -> float:

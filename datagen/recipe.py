@@ -22,9 +22,9 @@ except ModuleNotFoundError:  # Python 3.10: the same parser, from PyPI
     import tomli as tomllib
 
 from datagen.config import DATA_FLAGS, RolloutConfig
-from datagen.delivery import DAGGER_FIRST_SHARE, FIRST_SHARE, first_stage
+from datagen.delivery import DAGGER_FIRST_SHARE, FIRST_SHARE
 from datagen.errors import ConfigError
-from datagen.identity import scene_seeds, shard_name
+from datagen.identity import scene_count, shard_name
 from datagen.learner import TRAINED, round_configs
 from datagen.tasks import get_task, names
 
@@ -75,12 +75,13 @@ class Slice:
         return self.shards * self.config.episodes_per_shard * self.rounds
 
     @property
-    def first_stage(self) -> dict[int, range]:
-        """The shards each config starts with (`delivery`: top-ups follow from what they hold;
-        a later DAgger round starts from the round before's measured length, so its first
-        stage is known once that round has run)."""
+    def first_shards(self) -> int:
+        """How many shards each config starts with (`delivery`: top-ups follow from what they
+        hold; a later DAgger round starts from the round before's measured length, so its
+        first stage is known once that round has run)."""
         share = DAGGER_FIRST_SHARE if self.kind == "dagger" else FIRST_SHARE
-        return first_stage(self.config, self.shards * self.config.episodes_per_shard, share)
+        episodes = max(1, math.floor(share * self.shards * self.config.episodes_per_shard))
+        return -(-episodes // self.config.episodes_per_shard)
 
     @property
     def configs(self) -> list[RolloutConfig]:
@@ -253,18 +254,18 @@ def describe(recipe: Recipe, slices: list[Slice], scale: float) -> str:
     lines += ["", f"what runs (config hash, distinct scenes: the shards of the first stage, {FIRST_SHARE:.0%} of the "
                   f"episodes, {DAGGER_FIRST_SHARE:.0%} for DAgger; top-ups to each target follow from what they "
                   "deliver):"]
-    seen: dict[int, int] = {}
+    total = 0
     for s in slices:
         for c in s.configs:
-            scenes = scene_seeds(c, s.shards * c.episodes_per_shard)
-            for seed in scenes:
-                seen[seed] = seen.get(seed, 0) + 1
-            stage = s.first_stage
-            first, last = shard_name(c, min(stage)), shard_name(c, max(stage))
-            lines.append(f"  {s.task} {c.source}: {c.config_hash[:8]}, {len(scenes):,d} scenes: {first}"
-                         + (f" .. {last}" if len(stage) > 1 else ""))
-    shared = sum(1 for n in seen.values() if n > 1)
-    lines.append(f"  {len(seen):,d} distinct scenes in all; {shared:,d} shared between slices")
+            scenes = scene_count(c, s.shards * c.episodes_per_shard)
+            total += scenes
+            first, last = shard_name(c, 0), shard_name(c, s.first_shards - 1)
+            lines.append(f"  {s.task} {c.source}: {c.config_hash[:8]}, {scenes:,d} scenes: {first}"
+                         + (f" .. {last}" if s.first_shards > 1 else ""))
+    if recipe.shared_scenes:
+        lines.append(f"  slices share the split's scenes (shared_scenes = true): up to {total:,d} scenes")
+    else:  # parts of the split of their own: disjoint by construction
+        lines.append(f"  {total:,d} distinct scenes in all; 0 shared between slices")
     gb = frames * recipe.bytes_per_frame / 1e9
     hours = frames / recipe.frames_per_core_second / 3600
     lines += ["", f"estimate: {frames:,d} frames rendered and stored, {gb:,.1f} GB, {hours:,.1f} core-hours "

@@ -78,7 +78,8 @@ def language(texts: list[str], rng_seed: int = 0) -> dict:
     return out
 
 
-def compute(root: str | Path) -> dict:
+def compute(root: str | Path, progress=None) -> dict:
+    """Every figure of `datagen stats`; `progress(shard)` as each shard's kinds are counted."""
     ds = open_dataset(root)
     shards = ds.shards()
     size = sum(f.stat().st_size for s in shards for f in s.path.iterdir())
@@ -96,6 +97,8 @@ def compute(root: str | Path) -> dict:
         for kv in kinds:
             source = "lowlevel" if kv["values"] == "lowlevel" else m.source
             mix[(m.task, source, m.split)] += kv["counts"]
+        if progress:
+            progress(shard.name)
     out["mix"] = [{"task": t, "source": so, "split": sp, "samples": n} for (t, so, sp), n in sorted(mix.items())]
     by = episodes.group_by(["task", "source", "split"]).aggregate([("episode_id", "count")])
     out["episodes_by"] = sorted(({"task": r["task"], "source": r["source"], "split": r["split"],

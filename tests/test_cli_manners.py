@@ -38,3 +38,14 @@ def test_progress_in_a_log_is_plain_lines(tmp_path):
                        capture_output=True, text=True, timeout=120)
     assert p.returncode == 0 and "\r" not in p.stderr
     assert "episodes: 2/2 ep (100%)" in p.stderr and "frames/s" in p.stderr
+
+
+def test_the_dataset_commands_show_progress_and_take_quiet(reference, tmp_path):
+    for argv in (["validate", str(reference)], ["stats", str(reference)],
+                 ["export", str(reference), "--format", "uninavid", "--out", str(tmp_path / "u"), "--dry-run"]):
+        loud = subprocess.run([sys.executable, "-m", "datagen.cli", *argv], capture_output=True, text=True, timeout=120)
+        quiet = subprocess.run([sys.executable, "-m", "datagen.cli", *argv, "--quiet"], capture_output=True, text=True,
+                               timeout=120)
+        assert loud.returncode == quiet.returncode == 0, loud.stderr
+        assert "shards " in loud.stderr and "2/2 shard (100%)" in loud.stderr and "\r" not in loud.stderr
+        assert quiet.stderr == ""

@@ -110,8 +110,8 @@ def test_paper_recipe_dry_run_names_the_configs_every_round_runs(capsys):
                 before = [truth[s.task]] + [x.config_hash for x in s.configs[:k - 1]]
                 assert c.policy == learner.TRAINED and c.policy_digest == learner.identity(s.task, before)
                 assert c.dagger_round == k and c.scene_part[0] == s.config.scene_part[0] + k - 1
-            first = s.first_stage  # the shards it starts with; top-ups follow from what they deliver
-            assert f"{shard_name(c, min(first))}" in printed and f"{shard_name(c, max(first))}" in printed
+            n = s.first_shards  # the shards it starts with; top-ups follow from what they deliver
+            assert f"{shard_name(c, 0)}" in printed and f"{shard_name(c, n - 1)}" in printed
     assert len(_planned_shards(printed)) == 2 * sum(len(s.configs) for s in recipe.plan(r))
 
 

@@ -14,6 +14,7 @@ from datagen.language.llm import LlmConfig, LlmRephraser
 from datagen.language.lowlevel import PAPER_SHARE
 from datagen.store.lock import OutputLock
 from datagen.store.manifest import shard_dirs
+from datagen.progress import bar as progress_bar
 from datagen.store.validate import validate
 from datagen.view import write_episode_video
 
@@ -25,11 +26,13 @@ def add_validate(sub) -> None:
                                    "Exits 1 and names the shard, file and fault on any problem.")
     dataset_arg(p)
     p.add_argument("--no-decode", action="store_true", help="skip decoding every JPEG (faster)")
+    p.add_argument("--quiet", action="store_true", help="no progress")
     p.set_defaults(run=run_validate)
 
 
 def run_validate(args) -> int:
-    report = validate(args.dir, decode=not args.no_decode)
+    with _ShardBar(args, "validated") as bar:
+        report = validate(args.dir, decode=not args.no_decode, progress=bar)
     for fault in report.faults:
         print(f"FAULT {fault}")
     verdict = "ok" if report.ok else f"{len(report.faults)} fault(s)"
@@ -66,14 +69,18 @@ def add_export(sub) -> None:
     p.add_argument("--balance", action="store_true",
                    help="uninavid: duplicate records toward forward:left:right:stop = 3.5:2:2:1.5")
     p.add_argument("--dry-run", action="store_true", help="uninavid: print records and bytes, write nothing")
+    p.add_argument("--quiet", action="store_true", help="no progress")
     p.set_defaults(run=run_export)
 
 
 def run_export(args) -> int:
     if args.format == "uninavid":
-        export_uninavid(args.dir, args.out, args.instructions, args.balance, args.dry_run)
+        with _ShardBar(args, "exported") as bar:
+            export_uninavid(args.dir, args.out, args.instructions, args.balance, args.dry_run, progress=bar)
         return 0
-    for path in export_mcap(args.dir, args.out, args.episodes):
+    with _ShardBar(args, "exported") as bar:
+        paths = export_mcap(args.dir, args.out, args.episodes, progress=bar)
+    for path in paths:
         print(f"wrote {path}")
     return 0
 
@@ -85,11 +92,13 @@ def add_stats(sub) -> None:
     p.add_argument("--json", type=Path, help="write every figure as JSON")
     p.add_argument("--plots", type=Path, help="write PNG plots into this directory (needs matplotlib)")
     p.add_argument("--markdown", type=Path, help="write a one-page report embedding the plots")
+    p.add_argument("--quiet", action="store_true", help="no progress")
     p.set_defaults(run=run_stats)
 
 
 def run_stats(args) -> int:
-    s = stats.compute(args.dir)
+    with _ShardBar(args, "read") as bar:
+        s = stats.compute(args.dir, progress=bar)
     print(stats.render_table(s))
     plots = stats.write_plots(s, args.plots) if args.plots else []
     for p in plots:
@@ -119,6 +128,7 @@ def add_augment(sub) -> None:
     p.add_argument("--no-variants", action="store_true", help="only --lowlevel, no rephrasing")
     p.add_argument("--llm-config", type=Path, help="JSON with base_url, model, api_key (else DATAGEN_LLM_* variables)")
     p.add_argument("--cache", type=Path, help="LLM answer cache (default DIR/.cache/llm)")
+    p.add_argument("--quiet", action="store_true", help="no progress")
     p.set_defaults(run=run_augment)
 
 
@@ -129,14 +139,30 @@ def run_augment(args) -> int:
     shard_dirs(args.dir)  # no dataset there: say so before taking a lock in it
     with OutputLock(args.dir):
         if args.lowlevel:
-            c = augment.lowlevel_overlays(args.dir, args.lowlevel_share)
+            with _ShardBar(args, "low-level") as bar:
+                c = augment.lowlevel_overlays(args.dir, args.lowlevel_share, progress=bar)
             print(f"{args.dir}: low-level: {c.get('samples', 0)} samples from {c.get('windows', 0)} windows "
                   f"in {c.get('shards', 0)} shards")
         if not args.no_variants:
-            r = augment.variants(args.dir, args.variants, args.backend, args.seed, llm)
+            with _ShardBar(args, "rephrased") as bar:
+                r = augment.variants(args.dir, args.variants, args.backend, args.seed, llm, progress=bar)
             c = r["counts"]
             full = c.get("episodes_with_all_variants", 0) / max(c.get("episodes", 0), 1)
             print(f"{args.dir}: {c.get('accepted', 0)} variants for {c.get('episodes', 0)} episodes "
                   f"({full:.0%} with all {args.variants}); rejected: {r['rejected'] or 'none'}"
                   + (f"; LLM requests {llm.requests}, lexicon fallbacks {c.get('lexicon_fallback', 0)}" if llm else ""))
     return 0
+
+
+class _ShardBar:
+    """A progress bar over a dataset's shards, handed to the library as `progress(shard)`."""
+
+    def __init__(self, args, desc: str):
+        total = len(shard_dirs(args.dir)) if (args.dir / "shards").is_dir() else None
+        self.bar = progress_bar(total, f"shards {desc}", unit="shard", enabled=not args.quiet)
+
+    def __enter__(self):
+        return lambda _shard: self.bar.update(1)
+
+    def __exit__(self, *exc):
+        self.bar.close()

@@ -22,12 +22,15 @@ from datagen.world.embodiment import RADIUS_M
 
 
 
-def export_mcap(root: Path, out: Path, episodes: list[str] | None = None) -> list[Path]:
+def export_mcap(root: Path, out: Path, episodes: list[str] | None = None, progress=None) -> list[Path]:
+    """One MCAP per shard (of the `episodes` asked for); `progress(shard)` as each is begun."""
     ds = open_dataset(root)
     wanted = set(episodes or [])
     out.mkdir(parents=True, exist_ok=True)
     written = []
     for shard in ds.shards():
+        if progress:
+            progress(shard.name)
         eps = pq.read_table(shard.path / layout.table_file("episodes")).to_pylist()
         if wanted:
             eps = [e for e in eps if e["episode_id"] in wanted]

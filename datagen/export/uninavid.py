@@ -60,7 +60,8 @@ def _write_mp4(path: Path, frames: np.ndarray) -> None:
 
 
 def export(root: Path, out: Path, instructions: str = "original", balance: bool = False, dry_run: bool = False,
-           say=print) -> dict:
+           say=print, progress=None) -> dict:
+    """Write (or with `dry_run`, count) the trainer's records; `progress(shard)` after each shard."""
     if instructions not in ("original", "augmented"):
         raise ConfigError(f"--instructions {instructions!r}: choose original or augmented")
     mode = "one" if instructions == "augmented" else "original"
@@ -70,6 +71,8 @@ def export(root: Path, out: Path, instructions: str = "original", balance: bool 
     totals = Counter()
     if dry_run:  # from the samples' windows alone: nothing decoded
         for shard in ds.shards():
+            if progress:
+                progress(shard.name)
             eps = pq.read_table(shard.path / layout.table_file("episodes"), columns=["width", "height"]).to_pylist()
             per = (eps[0]["width"] * eps[0]["height"] * 3 / 40) if eps else 0.0  # H.264 at crf 18: ~40x under raw
             tables = [pq.read_table(shard.path / layout.table_file("samples"), columns=["start_step", "step"])]
@@ -86,6 +89,8 @@ def export(root: Path, out: Path, instructions: str = "original", balance: bool 
     parts.mkdir(parents=True, exist_ok=True)
     for shard in ds.shards():
         part = parts / f"{shard.name}.json"
+        if progress:
+            progress(shard.name)
         if part.exists():  # finished by an earlier run
             totals["shards_kept"] += 1
             continue

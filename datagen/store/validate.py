@@ -49,7 +49,8 @@ class Report:
         return not self.faults
 
 
-def validate(root: Path, decode: bool = True) -> Report:
+def validate(root: Path, decode: bool = True, progress=None) -> Report:
+    """Every check on every shard under root; `progress(shard)` after each shard."""
     root = Path(root)
     faults: list[Fault] = []
     report = Report(0, 0, 0, 0, faults)
@@ -70,6 +71,8 @@ def validate(root: Path, decode: bool = True) -> Report:
             continue
         before = len(faults)
         counts = _shard(d, faults, decode)
+        if progress:
+            progress(d.name)
         if counts:
             report.shards += 1
             report.episodes += counts["episodes"]
